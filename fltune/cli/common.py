@@ -1,0 +1,49 @@
+"""Shared CLI helpers: error mapping to exit codes, output writing, shared options.
+
+Exit codes: 0 success, 1 a check failed (verify), 2 bad input or infeasible specification.
+Data goes to stdout, diagnostics and progress to stderr.
+"""
+
+from __future__ import annotations
+
+import functools
+import sys
+
+import click
+
+from fltune.errors import FltuneError, InfeasibleError, InputError
+
+__all__ = ["handle_errors", "echo_err", "write_output"]
+
+
+class FltuneClickError(click.ClickException):
+    """A domain error shown as one line, exit code 2."""
+
+    exit_code = 2
+
+    def show(self, file=None):
+        click.echo(f"fltune: error: {self.format_message()}", err=True)
+
+
+def handle_errors(func):
+    """Decorator for command callbacks: InputError/InfeasibleError -> one line on stderr, exit 2."""
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        try:
+            return func(*args, **kwargs)
+        except (InputError, InfeasibleError) as exc:
+            raise FltuneClickError(str(exc)) from None
+        except FltuneError as exc:
+            raise FltuneClickError(str(exc)) from None
+    return wrapper
+
+
+def echo_err(message: str = "") -> None:
+    """Print a diagnostic line on stderr."""
+    click.echo(message, err=True)
+
+
+def write_output(path, text: str) -> None:
+    """Atomic write of a text output file (temp file + rename)."""
+    from fltune.fileio import atomic_write_text
+    atomic_write_text(path, text)

@@ -1,0 +1,120 @@
+"""File I/O shared by every command: YAML/JSON reading with clean errors, atomic writes, hashes.
+
+No partial output file is ever left behind: everything is written to a temporary file in the target
+directory and renamed into place.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from fltune.errors import InputError
+
+__all__ = ["read_yaml", "atomic_write_text", "atomic_write_bytes", "dump_yaml", "dump_json",
+           "canonical_hash", "to_plain"]
+
+
+def read_yaml(path) -> dict[str, Any]:
+    """Parse a YAML mapping; raise :class:`InputError` naming the file on any problem."""
+    import yaml
+
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError("file not found", source=str(path)) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read file ({exc.__class__.__name__}: {exc})", source=str(path)) from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise InputError(f"not valid YAML{where}: {problem}", source=str(path)) from None
+    if not isinstance(data, dict):
+        raise InputError(f"must be a YAML mapping at the top level, got {type(data).__name__}",
+                         source=str(path))
+    return data
+
+
+def atomic_write_bytes(path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file + rename (never a half-written file)."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, p)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def atomic_write_text(path, text: str) -> None:
+    """Text variant of :func:`atomic_write_bytes` (UTF-8, no newline translation)."""
+    atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def to_plain(obj: Any) -> Any:
+    """Convert numpy scalars/arrays, tuples and dataclass-ish values to plain YAML/JSON types."""
+    try:
+        import numpy as np
+    except ImportError:  # pragma: no cover
+        np = None
+    if isinstance(obj, dict):
+        return {str(k): to_plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [to_plain(v) for v in obj]
+    if np is not None:
+        if isinstance(obj, np.ndarray):
+            return to_plain(obj.tolist())
+        if isinstance(obj, np.bool_):
+            return bool(obj)
+        if isinstance(obj, np.integer):
+            return int(obj)
+        if isinstance(obj, np.floating):
+            return float(obj)
+    return obj
+
+
+def dump_yaml(data: dict[str, Any]) -> str:
+    """Deterministic YAML (insertion order kept, no aliases, floats round-trip)."""
+    import yaml
+
+    class _Dumper(yaml.SafeDumper):
+        def ignore_aliases(self, data):  # noqa: D401 - yaml API
+            return True
+
+    return yaml.dump(to_plain(data), Dumper=_Dumper, sort_keys=False, default_flow_style=False,
+                     allow_unicode=True, width=100)
+
+
+def dump_json(data: dict[str, Any]) -> str:
+    """JSON with non-finite floats written as strings ("inf", "-inf", "nan") so that it stays valid."""
+    def fix(o):
+        if isinstance(o, float) and not math.isfinite(o):
+            return "nan" if math.isnan(o) else ("inf" if o > 0 else "-inf")
+        if isinstance(o, dict):
+            return {k: fix(v) for k, v in o.items()}
+        if isinstance(o, list):
+            return [fix(v) for v in o]
+        return o
+    return json.dumps(fix(to_plain(data)), indent=2) + "\n"
+
+
+def canonical_hash(data: Any) -> str:
+    """SHA-256 (hex, first 16 chars) of the canonical JSON of ``data`` (sorted keys)."""
+    plain = to_plain(data)
+    text = json.dumps(plain, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
