@@ -92,10 +92,18 @@ class Model:
     modes: tuple[Mode, ...]
     rigid: RigidBody
     gravity: GravityDeflection
-    boundary: str                 # boundary of the reported frequencies: "clamped" | "pinned-hub"
+    boundary: str                 # robot.boundary: "clamped" | "pinned-hub" (which set ``modes`` holds)
+    clamped_modes: tuple[Mode, ...] = ()  # always the clamped-payload set: the assumed-mode basis
+                                          # (eq. 2) used by design and sim; == modes when clamped
+    hub_modes: tuple[Mode, ...] = ()      # pinned-hub (free joint) modes, always computed
     fltune_version: str = ""
     input_hash: str = ""
     extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def basis(self) -> tuple[Mode, ...]:
+        """The clamped-payload assumed-mode basis (what design and sim use)."""
+        return self.clamped_modes or self.modes
 
     @property
     def n_modes(self) -> int:

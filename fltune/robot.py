@@ -80,6 +80,7 @@ class Joint:
     coulomb_friction_nm: float = 0.0        # joint side
     encoder_counts: int | None = None       # counts per motor revolution (quadrature-decoded)
     torque_constant_nm_a: float | None = None  # motor side, for current logs
+    range_rad: tuple[float, float] = (-3.141592653589793, 3.141592653589793)  # joint travel
 
     @property
     def reflected_rotor_inertia_kg_m2(self) -> float:
