@@ -1,24 +1,167 @@
 """The runtime parameter set of the FL-VB-PSMC family: what design produces, what controllers,
 verify and export consume.
 
-STUB WRITTEN BY THE LEAD: the dataclass is the contract. ``from_design_dict`` (PARAMS.yaml, the design
-issue's output) and ``from_robot`` (robot file's ``controller`` section, before design exists) are
-being filled in.
+:class:`ControllerParams` holds every constant one discrete-time controller step needs (the algorithm
+is written out in ``docs/theory-controllers.md``). It is built either
+
+- from the design parameter set (``PARAMS.yaml`` / ``fltune design --json``, schema
+  ``fltune-params/1``) with :meth:`ControllerParams.from_design_dict`, or
+- directly from a robot file's ``controller`` section with :meth:`ControllerParams.from_robot`, so a
+  controller can be simulated before a design exists.
+
+Every instance is validated on construction (``__post_init__``): a bad value raises
+:class:`fltune.errors.InputError` naming the field.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
+from typing import Any
 
 import numpy as np
 
-__all__ = ["ControllerParams"]
+from fltune.errors import InputError
+
+__all__ = ["ControllerParams", "PARAMS_SCHEMA", "DEFLECTION_MODES", "DEFAULT_BAND_FACTOR",
+           "DEFAULT_HUMAN_BAND_HZ", "default_bandpass_edges", "parse_float"]
+
+PARAMS_SCHEMA = "fltune-params/1"
+DEFLECTION_MODES = ("table", "first-order", "off")
+
+#: Default geometric half-width of the band-pass built by :meth:`ControllerParams.from_robot`:
+#: ``f_lo = f0 / 1.5``, ``f_hi = f0 * 1.5`` (``fltune design`` sizes the band properly).
+DEFAULT_BAND_FACTOR = 1.5
+#: Human-interaction band upper frequency (paper, sec. III-B, ref. [17]): the band-pass lower edge
+#: stays at or above it so that hand pushes are not fed back as vibration.
+DEFAULT_HUMAN_BAND_HZ = 2.3
+
+_INF_STRINGS = {"inf", "+inf", ".inf", "+.inf", "infinity", "+infinity"}
+
+
+def parse_float(value: Any, key: str, source: str = "<dict>", *, allow_inf: bool = False) -> float:
+    """Convert a parameter-file number to float.
+
+    Parameters
+    ----------
+    value : int, float or str
+        The value; ``float('inf')`` (YAML ``.inf``) and the JSON strings ``"inf"``/``".inf"`` are
+        accepted when ``allow_inf`` is true.
+    key : str
+        Dotted key, for the error message.
+    source : str
+        File name, for the error message.
+    allow_inf : bool
+        Whether ``+inf`` is a legal value.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InputError
+        Not a number, NaN, or infinite where infinity is not allowed.
+    """
+    if isinstance(value, bool) or value is None:
+        raise InputError(f"must be a number, got {value!r}", field=key, source=source)
+    if isinstance(value, str):
+        if value.strip().lower() in _INF_STRINGS:
+            value = math.inf
+        else:
+            try:
+                value = float(value)
+            except ValueError:
+                raise InputError(f"must be a number, got {value!r}", field=key, source=source) from None
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"must be a number, got {value!r}", field=key, source=source) from None
+    if math.isnan(x) or (math.isinf(x) and not (allow_inf and x > 0)):
+        what = "a finite number or inf" if allow_inf else "a finite number"
+        raise InputError(f"must be {what}, got {value!r}", field=key, source=source)
+    return x
+
+
+def _get(d: dict, dotted: str, source: str, default: Any = ...) -> Any:
+    cur: Any = d
+    for part in dotted.split("."):
+        if not isinstance(cur, dict) or part not in cur:
+            if default is not ...:
+                return default
+            raise InputError("missing required key", field=dotted, source=source)
+        cur = cur[part]
+    return cur
+
+
+def default_bandpass_edges(f0_hz: float, sample_rate_hz: float,
+                           factor: float = DEFAULT_BAND_FACTOR,
+                           human_band_hz: float = DEFAULT_HUMAN_BAND_HZ) -> tuple[float, float]:
+    """Band-pass edges used before a design exists.
+
+    ``f_lo = max(f0 / factor, human_band_hz)``, ``f_hi = min(f0 * factor, 0.45 fs)``. This is a
+    placeholder band around the first clamped mode ``f0``; ``fltune design`` sizes and centres the
+    band properly (geometric centre on the mode, zero phase there).
+
+    Parameters
+    ----------
+    f0_hz : float
+        First clamped-payload mode frequency, Hz.
+    sample_rate_hz : float
+        Control rate, Hz.
+    factor : float
+        Geometric half-width (> 1).
+    human_band_hz : float
+        Lower bound on the lower edge, Hz.
+
+    Returns
+    -------
+    (f_lo, f_hi) : tuple of float, Hz
+
+    Raises
+    ------
+    InputError
+        When no band fits (mode below the human band or too close to Nyquist).
+    """
+    f_lo = max(f0_hz / factor, human_band_hz)
+    f_hi = min(f0_hz * factor, 0.45 * sample_rate_hz)
+    if not (f_lo < f_hi):
+        raise InputError(
+            f"no default strain band-pass fits: first mode {f0_hz:.4g} Hz gives band "
+            f"[{f_lo:.4g}, {f_hi:.4g}] Hz (lower edge >= {human_band_hz} Hz, upper < 0.45 fs); "
+            "set strain_gain to 0 or run fltune design", field="controller.strain_gain")
+    return f_lo, f_hi
+
+
+def _sos_array(sos: Any, key: str, source: str) -> np.ndarray:
+    try:
+        arr = np.array(sos, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"must be a list of [b0, b1, b2, 1, a1, a2] rows, got {sos!r}",
+                         field=key, source=source) from None
+    if arr.size == 0:
+        return np.zeros((0, 6))
+    if arr.ndim != 2 or arr.shape[1] != 6:
+        raise InputError(f"must have shape (n, 6) (rows [b0, b1, b2, 1, a1, a2]), got shape {arr.shape}",
+                         field=key, source=source)
+    if not np.all(np.isfinite(arr)):
+        raise InputError("must contain finite numbers only", field=key, source=source)
+    if np.any(np.abs(arr[:, 3] - 1.0) > 1e-12):
+        raise InputError(f"a0 (column 4) must be 1 in every section, got {arr[:, 3].tolist()}",
+                         field=key, source=source)
+    arr = arr.copy()
+    arr[:, 3] = 1.0
+    # Stability: every section's poles inside the unit circle.
+    for i, (a1, a2) in enumerate(arr[:, 4:6]):
+        if np.any(np.abs(np.roots([1.0, a1, a2])) >= 1.0):
+            raise InputError(f"section {i} is unstable (poles on or outside the unit circle)",
+                             field=key, source=source)
+    return arr
 
 
 @dataclass(frozen=True)
 class ControllerParams:
-    """Every constant one discrete-time controller step needs (see discrete-controllers notes).
+    """Every constant one discrete-time controller step needs (see docs/theory-controllers.md).
 
     Attributes
     ----------
@@ -34,6 +177,14 @@ class ControllerParams:
     deflection_table_theta_rad, deflection_table_offset_rad : sampled exact offset map theta_e(theta_d).
     gravity_compensation_nm : coefficient c of tau_gc = c cos(theta), N m (0 switches it off).
     actuator_peak_torque_nm : final clamp on the output torque, N m.
+
+    Notes
+    -----
+    Validation (``InputError`` naming the field): finite positive sample rate; finite non-negative
+    gains; ``F > 0``, ``V > 0`` (``inf`` allowed), finite ``H > 0``; finite ``K_s``; ``filter_sos``
+    of shape (n, 6), finite, ``a0 = 1``, stable sections, at least one section when ``K_s != 0``;
+    deflection mode one of :data:`DEFLECTION_MODES`, table strictly increasing with at least two
+    points when the mode is "table"; actuator peak torque > 0 (``inf`` allowed).
     """
     sample_rate_hz: float
     kp: float
@@ -51,9 +202,271 @@ class ControllerParams:
     gravity_compensation_nm: float = 0.0
     actuator_peak_torque_nm: float = math.inf
 
+    # ------------------------------------------------------------------ validation
+    def __post_init__(self) -> None:
+        src = "<params>"
+        set_ = object.__setattr__
+        set_(self, "sample_rate_hz", parse_float(self.sample_rate_hz, "sample_rate_hz", src))
+        if self.sample_rate_hz <= 0:
+            raise InputError(f"must be a positive rate in Hz, got {self.sample_rate_hz!r}",
+                             field="sample_rate_hz", source=src)
+        for name in ("kp", "ki", "kd"):
+            v = parse_float(getattr(self, name), f"vbpsmc.{name}", src)
+            if v < 0:
+                raise InputError(f"must be >= 0, got {v!r}", field=f"vbpsmc.{name}", source=src)
+            set_(self, name, v)
+        for name, key in (("torque_limit_nm", "vbpsmc.torque_limit"),
+                          ("velocity_limit_rad_s", "vbpsmc.velocity_limit"),
+                          ("actuator_peak_torque_nm", "actuator.peak_torque_nm")):
+            v = parse_float(getattr(self, name), key, src, allow_inf=True)
+            if v <= 0:
+                raise InputError(f"must be > 0 (inf allowed), got {v!r}", field=key, source=src)
+            set_(self, name, v)
+        h = parse_float(self.time_constant_s, "vbpsmc.time_constant", src)
+        if h <= 0:
+            raise InputError(f"must be a positive time in s, got {h!r}", field="vbpsmc.time_constant",
+                             source=src)
+        set_(self, "time_constant_s", h)
+        set_(self, "strain_gain", parse_float(self.strain_gain, "strain_feedback.gain", src))
+        sos = _sos_array(self.filter_sos, "filter.sos", src)
+        sos.setflags(write=False)
+        set_(self, "filter_sos", sos)
+        if self.strain_gain != 0.0 and sos.shape[0] == 0:
+            raise InputError("strain gain is non-zero but no band-pass sections are given",
+                             field="filter.sos", source=src)
+        if self.deflection_mode not in DEFLECTION_MODES:
+            raise InputError(f"must be one of {', '.join(DEFLECTION_MODES)}, got {self.deflection_mode!r}",
+                             field="deflection.mode", source=src)
+        set_(self, "deflection_coefficient_rad",
+             parse_float(self.deflection_coefficient_rad, "deflection.coefficient_rad", src))
+        th = tuple(parse_float(v, "deflection.table.theta_rad", src) for v in self.deflection_table_theta_rad)
+        off = tuple(parse_float(v, "deflection.table.offset_rad", src) for v in self.deflection_table_offset_rad)
+        if len(th) != len(off):
+            raise InputError(f"must have as many entries as deflection.table.theta_rad ({len(th)}), "
+                             f"got {len(off)}", field="deflection.table.offset_rad", source=src)
+        if any(b <= a for a, b in zip(th, th[1:])):
+            raise InputError("must be strictly increasing", field="deflection.table.theta_rad", source=src)
+        if self.deflection_mode == "table" and len(th) < 2:
+            raise InputError(f"mode 'table' needs at least 2 table points, got {len(th)}",
+                             field="deflection.table.theta_rad", source=src)
+        set_(self, "deflection_table_theta_rad", th)
+        set_(self, "deflection_table_offset_rad", off)
+        set_(self, "gravity_compensation_nm",
+             parse_float(self.gravity_compensation_nm, "gravity_compensation_nm", src))
+
+    # ------------------------------------------------------------------ value semantics
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, ControllerParams):
+            return NotImplemented
+        for f in fields(self):
+            a, b = getattr(self, f.name), getattr(other, f.name)
+            if isinstance(a, np.ndarray):
+                if a.shape != b.shape or not np.array_equal(a, b):
+                    return False
+            elif a != b:
+                return False
+        return True
+
+    def __hash__(self) -> int:
+        return hash(tuple(tuple(map(tuple, v.tolist())) if isinstance(v, np.ndarray) else v
+                          for v in (getattr(self, f.name) for f in fields(self))))
+
+    def __repr__(self) -> str:
+        inf = lambda x: "inf" if x == math.inf else f"{x:.6g}"
+        return (f"ControllerParams(fs={self.sample_rate_hz:g} Hz, kp={self.kp:g}, ki={self.ki:g}, "
+                f"kd={self.kd:g}, F={inf(self.torque_limit_nm)} N m, V={inf(self.velocity_limit_rad_s)} rad/s, "
+                f"H={self.time_constant_s:g} s, K_s={self.strain_gain:g}, "
+                f"sos={self.filter_sos.shape[0]} section(s), deflection={self.deflection_mode!r} "
+                f"({len(self.deflection_table_theta_rad)} table points, c={self.deflection_coefficient_rad:.4g} rad), "
+                f"gc={self.gravity_compensation_nm:.6g} N m, peak={inf(self.actuator_peak_torque_nm)} N m)")
+
     @property
     def sample_period_s(self) -> float:
+        """T = 1 / sample_rate_hz, s."""
         return 1.0 / self.sample_rate_hz
 
     def replace(self, **changes) -> "ControllerParams":
+        """Copy with some fields changed (re-validated)."""
         return replace(self, **changes)
+
+    # ------------------------------------------------------------------ conversion
+    def to_dict(self) -> dict[str, Any]:
+        """The runtime subset of the PARAMS layout (contracts.md), plain Python types.
+
+        ``from_design_dict(p.to_dict()) == p``. Infinite values stay ``float('inf')``; JSON writers
+        turn them into the string ``"inf"``.
+        """
+        return {
+            "schema": PARAMS_SCHEMA,
+            "sample_rate_hz": self.sample_rate_hz,
+            "filter": {"sos": [[float(v) for v in row] for row in self.filter_sos],
+                       "order": 2 * int(self.filter_sos.shape[0])},
+            "strain_feedback": {"gain": self.strain_gain},
+            "vbpsmc": {"kp": self.kp, "ki": self.ki, "kd": self.kd,
+                       "torque_limit": self.torque_limit_nm,
+                       "velocity_limit": self.velocity_limit_rad_s,
+                       "time_constant": self.time_constant_s},
+            "deflection": {"mode": self.deflection_mode,
+                           "coefficient_rad": self.deflection_coefficient_rad,
+                           "table": {"theta_rad": list(self.deflection_table_theta_rad),
+                                     "offset_rad": list(self.deflection_table_offset_rad)}},
+            "gravity_compensation_nm": self.gravity_compensation_nm,
+            "actuator": {"peak_torque_nm": self.actuator_peak_torque_nm},
+        }
+
+    @classmethod
+    def from_design_dict(cls, d: dict[str, Any], source: str = "<params>") -> "ControllerParams":
+        """Build from the design parameter set (PARAMS.yaml content, schema ``fltune-params/1``).
+
+        Parameters
+        ----------
+        d : dict
+            The PARAMS dict of contracts.md. Required: ``sample_rate_hz``,
+            ``vbpsmc.{kp, ki, kd, torque_limit, velocity_limit, time_constant}``,
+            ``gravity_compensation_nm``, ``actuator.peak_torque_nm``. Optional:
+            ``strain_feedback.gain`` (default 0; then ``filter.sos`` is required when non-zero),
+            ``deflection`` (absent: "off"; ``deflection.mode`` default "table", which needs
+            ``deflection.table``; "first-order" needs ``deflection.coefficient_rad``).
+            Infinite values may be ``float('inf')`` (YAML ``.inf``) or the string ``"inf"``.
+        source : str
+            File name for error messages.
+
+        Returns
+        -------
+        ControllerParams
+
+        Raises
+        ------
+        InputError
+            A key is missing or has a wrong value (the message names the dotted key).
+        """
+        if not isinstance(d, dict):
+            raise InputError(f"must be a mapping, got {type(d).__name__}", source=source)
+        schema = d.get("schema", PARAMS_SCHEMA)
+        if schema != PARAMS_SCHEMA:
+            raise InputError(f"must be {PARAMS_SCHEMA!r}, got {schema!r}", field="schema", source=source)
+
+        def num(key, allow_inf=False, default=...):
+            return parse_float(_get(d, key, source, default), key, source, allow_inf=allow_inf)
+
+        k_s = num("strain_feedback.gain", default=0.0)
+        sos_raw = _get(d, "filter.sos", source, [] if k_s == 0.0 else ...)
+        sos = _sos_array(sos_raw, "filter.sos", source)
+        if k_s != 0.0 and sos.shape[0] == 0:
+            raise InputError("must hold at least one section when strain_feedback.gain != 0",
+                             field="filter.sos", source=source)
+        defl = d.get("deflection")
+        if defl is None:
+            mode, coef, th, off = "off", 0.0, (), ()
+        else:
+            if not isinstance(defl, dict):
+                raise InputError(f"must be a mapping, got {defl!r}", field="deflection", source=source)
+            mode = defl.get("mode", "table")
+            if mode not in DEFLECTION_MODES:
+                raise InputError(f"must be one of {', '.join(DEFLECTION_MODES)}, got {mode!r}",
+                                 field="deflection.mode", source=source)
+            coef = num("deflection.coefficient_rad", default=... if mode == "first-order" else 0.0)
+            need_table = mode == "table"
+            th_raw = _get(d, "deflection.table.theta_rad", source, ... if need_table else [])
+            off_raw = _get(d, "deflection.table.offset_rad", source, ... if need_table else [])
+            for key, raw in (("deflection.table.theta_rad", th_raw), ("deflection.table.offset_rad", off_raw)):
+                if not isinstance(raw, (list, tuple, np.ndarray)):
+                    raise InputError(f"must be a list of numbers, got {raw!r}", field=key, source=source)
+            th = tuple(parse_float(v, "deflection.table.theta_rad", source) for v in th_raw)
+            off = tuple(parse_float(v, "deflection.table.offset_rad", source) for v in off_raw)
+        try:
+            return cls(
+                sample_rate_hz=num("sample_rate_hz"),
+                kp=num("vbpsmc.kp"), ki=num("vbpsmc.ki"), kd=num("vbpsmc.kd"),
+                torque_limit_nm=num("vbpsmc.torque_limit", allow_inf=True),
+                velocity_limit_rad_s=num("vbpsmc.velocity_limit", allow_inf=True),
+                time_constant_s=num("vbpsmc.time_constant"),
+                strain_gain=k_s, filter_sos=sos,
+                deflection_mode=mode, deflection_coefficient_rad=coef,
+                deflection_table_theta_rad=th, deflection_table_offset_rad=off,
+                gravity_compensation_nm=num("gravity_compensation_nm"),
+                actuator_peak_torque_nm=num("actuator.peak_torque_nm", allow_inf=True),
+            )
+        except InputError as exc:
+            if exc.source == "<params>":
+                raise InputError(exc.detail, field=exc.field, source=source) from None
+            raise
+
+    @classmethod
+    def from_robot(cls, robot, model, *, band_factor: float = DEFAULT_BAND_FACTOR,
+                   human_band_hz: float = DEFAULT_HUMAN_BAND_HZ) -> "ControllerParams":
+        """Build from a robot file's ``controller`` section (before a design exists).
+
+        - gains from ``robot.controller.pid`` (InputError if absent: design suggests gains);
+        - F, V, H from ``controller.torque_limit``, ``velocity_limit``, ``time_constant``;
+        - K_s from ``controller.strain_gain`` (0 if absent);
+        - band-pass (only when K_s != 0): ``scipy.signal.butter(1, [f_lo, f_hi], 'bandpass',
+          fs=sample_rate, output='sos')`` with the placeholder edges of
+          :func:`default_bandpass_edges` around ``model.basis[0].frequency_hz``
+          (``fltune design`` centres and sizes it properly);
+        - deflection compensation from ``model.gravity``: "table" when the table has >= 2 points,
+          else "first-order" with ``model.gravity.coefficient_rad``;
+        - ``gravity_compensation_nm = model.rigid.gravity_torque_nm``;
+        - actuator clamp ``robot.joint.peak_torque_nm``.
+
+        Parameters
+        ----------
+        robot : fltune.robot.Robot
+        model : fltune.model.Model
+        band_factor : float
+            Geometric half-width of the placeholder band (> 1).
+        human_band_hz : float
+            Lower bound of the band's lower edge, Hz.
+
+        Returns
+        -------
+        ControllerParams
+        """
+        src = getattr(robot, "source", None) or "<robot>"
+        spec = robot.controller
+        if spec.pid is None:
+            raise InputError("PID gains are needed to build a controller before design "
+                             "(give controller.pid {kp, ki, kd} or run fltune design)",
+                             field="controller.pid", source=src)
+        fs = parse_float(spec.sample_rate_hz, "controller.sample_rate", src)
+        k_s = 0.0 if spec.strain_gain is None else parse_float(spec.strain_gain, "controller.strain_gain", src)
+        sos = np.zeros((0, 6))
+        if k_s != 0.0:
+            from scipy import signal
+
+            if not model.basis:
+                raise InputError("strain feedback needs at least one clamped mode in the model",
+                                 field="controller.strain_gain", source=src)
+            try:
+                f_lo, f_hi = default_bandpass_edges(model.basis[0].frequency_hz, fs, band_factor,
+                                                    human_band_hz)
+            except InputError as exc:
+                raise InputError(exc.detail, field=exc.field, source=src) from None
+            sos = signal.butter(1, [f_lo, f_hi], "bandpass", fs=fs, output="sos")
+        g = model.gravity
+        th = tuple(float(v) for v in (g.table_theta_rad or ()))
+        off = tuple(float(v) for v in (g.table_offset_rad or ()))
+        mode = "table" if len(th) >= 2 else "first-order"
+        try:
+            return cls(
+                sample_rate_hz=fs, kp=spec.pid.kp, ki=spec.pid.ki, kd=spec.pid.kd,
+                torque_limit_nm=spec.torque_limit_nm, velocity_limit_rad_s=spec.velocity_limit_rad_s,
+                time_constant_s=spec.time_constant_s, strain_gain=k_s, filter_sos=sos,
+                deflection_mode=mode, deflection_coefficient_rad=float(g.coefficient_rad),
+                deflection_table_theta_rad=th if mode == "table" else (),
+                deflection_table_offset_rad=off if mode == "table" else (),
+                gravity_compensation_nm=float(model.rigid.gravity_torque_nm),
+                actuator_peak_torque_nm=robot.joint.peak_torque_nm,
+            )
+        except InputError as exc:
+            raise InputError(exc.detail, field=_ROBOT_KEYS.get(exc.field, exc.field), source=src) from None
+
+
+# PARAMS keys -> robot-file keys, for messages from from_robot.
+_ROBOT_KEYS = {
+    "sample_rate_hz": "controller.sample_rate", "vbpsmc.kp": "controller.pid.kp",
+    "vbpsmc.ki": "controller.pid.ki", "vbpsmc.kd": "controller.pid.kd",
+    "vbpsmc.torque_limit": "controller.torque_limit", "vbpsmc.velocity_limit": "controller.velocity_limit",
+    "vbpsmc.time_constant": "controller.time_constant", "strain_feedback.gain": "controller.strain_gain",
+    "actuator.peak_torque_nm": "joint.peak_torque",
+}

@@ -1,0 +1,41 @@
+"""Shared test configuration: headless matplotlib, a deterministic hypothesis profile, paths."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+try:
+    from hypothesis import HealthCheck, settings
+
+    settings.register_profile(
+        "fltune",
+        deadline=None,
+        derandomize=True,
+        suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+    )
+    settings.load_profile("fltune")
+except ImportError:  # pragma: no cover
+    pass
+
+REPO = Path(__file__).resolve().parents[1]
+RECIPES = REPO / "recipes"
+
+
+@pytest.fixture
+def repo_root() -> Path:
+    return REPO
+
+
+@pytest.fixture
+def recipes_dir() -> Path:
+    return RECIPES
+
+
+@pytest.fixture
+def paper_recipe() -> Path:
+    return RECIPES / "paper-al-beam.yaml"

@@ -1,0 +1,53 @@
+"""Meta-tests of the command line: start-up stays light, every command has help and a docs page."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+from click.testing import CliRunner
+
+from fltune.cli.main import COMMANDS, main
+
+REPO = Path(__file__).resolve().parents[1]
+HEAVY = ("casadi", "cvxpy", "matplotlib", "control", "scipy")
+
+
+def _modules_loaded_by(args: list[str]) -> set[str]:
+    code = (
+        "import sys\n"
+        "from fltune.cli.main import main\n"
+        f"try:\n    main({args!r}, standalone_mode=False)\n"
+        "except SystemExit:\n    pass\n"
+        "print('\\n'.join(sorted(sys.modules)))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return set(out.stdout.split())
+
+
+def test_help_and_version_import_no_heavy_library():
+    for args in (["--help"], ["--version"]):
+        loaded = _modules_loaded_by(args)
+        heavy = sorted(m for m in loaded if m.split(".")[0] in HEAVY)
+        assert not heavy, f"fltune {' '.join(args)} imported {heavy}"
+
+
+def test_version_matches_package():
+    import fltune
+
+    res = CliRunner().invoke(main, ["--version"])
+    assert res.exit_code == 0
+    assert fltune.__version__ in res.output
+
+
+def test_every_command_has_help_and_docs_page():
+    runner = CliRunner()
+    docs = "\n".join(p.read_text(encoding="utf-8") for p in (REPO / "docs").glob("*.md"))
+    listing = runner.invoke(main, ["--help"]).output
+    for name in COMMANDS:
+        res = runner.invoke(main, [name, "--help"])
+        assert res.exit_code == 0, f"fltune {name} --help failed: {res.output}"
+        assert len(res.output.strip().splitlines()) > 3, f"fltune {name} has no real help text"
+        assert name in listing
+        assert f"fltune {name}" in docs, f"no docs page mentions `fltune {name}`"
