@@ -92,7 +92,9 @@ def dump_yaml(data: dict[str, Any]) -> str:
     """Deterministic YAML (insertion order kept, no aliases, floats round-trip)."""
     import yaml
 
-    class _Dumper(yaml.SafeDumper):
+    base = getattr(yaml, "CSafeDumper", yaml.SafeDumper)  # libyaml emitter: ~10x faster, same text
+
+    class _Dumper(base):
         def ignore_aliases(self, data):  # noqa: D401 - yaml API
             return True
 

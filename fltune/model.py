@@ -1,32 +1,58 @@
 """The modal model: what ``fltune identify`` computes and writes, what design and sim read.
 
-STUB WRITTEN BY THE LEAD: the dataclasses below are the contract other modules code against.
-``build_model``, ``Model.to_dict`` and ``Model.from_dict`` are being filled in (modal.py, statics.py).
-
 Mode shapes are those of the link clamped at the hub (rotating frame) with the payload mass and
 rotary inertia at the tip, mass-normalised with the tip-inclusive inner product
 ``int rhoA phi_i phi_j dx + M phi_i(L) phi_j(L) + J phi_i'(L) phi_j'(L) = delta_ij``, sign fixed by
 ``phi(L) > 0``. Then the modal stiffness is ``omega_j**2`` and the joint-acceleration coupling is
 ``participation_j = int rhoA x phi_j dx + M L phi_j(L) + J phi_j'(L)`` (the k_dyn of eq. 12 up to the
 strain gain). Modal coordinates eta_j have units sqrt(kg) m.
+
+The modal equations these data define (rotating frame, joint angle theta):
+
+    eta_j'' + 2 zeta_j omega_j eta_j' + omega_j^2 eta_j = -participation_j theta''
+                                                         - g cos(theta) gravity_load_factor_j
+    strain(x_s) = sum_j strain_per_modal_coordinate_j eta_j
+
+so eq. 12's gains are ``k_dyn,j = -participation_j * strain_j`` (strain per rad) and, for gravity,
+``-g cos(theta) * gravity_load_factor_j * strain_j``. Pinned-hub (free-joint) modes are normalised
+with the extra hub term ``J_h phi'(0)^2`` (``J_h = hub_inertia + rotor_inertia N^2``).
+
+``Model.from_dict`` RELOADS the stored numbers (it does not recompute them), so a model calibrated
+from measurements (``source: measured`` modes) survives a round trip; it re-validates the embedded
+robot with :func:`fltune.robot.robot_from_dict` and checks ``input_hash`` against it (an edited robot
+section is an error: re-run ``fltune identify``). See docs/theory-modal-model.md.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 __all__ = ["Mode", "RigidBody", "GravityDeflection", "Model", "build_model", "load_model",
-           "MODEL_SCHEMA"]
+           "MODEL_SCHEMA", "input_hash_of", "CURVATURE_NODE_RATIO", "FE_ELEMENTS",
+           "SHAPE_SAMPLES"]
 
 MODEL_SCHEMA = "fltune-model/1"
+#: A gauge is "near a curvature node" of mode j when |phi_j''(x_s)| < this * max_x |phi_j''(x)|.
+CURVATURE_NODE_RATIO = 0.10
+#: Hermite-cubic elements of the cross-check (mode 1 to ~1e-8, mode 10 to ~2e-6; 200 costs 4x).
+FE_ELEMENTS = 120
+#: Points of the sampled shape written to the model file (x = 0 .. L).
+SHAPE_SAMPLES = 21
+#: FE relative difference above which a warning is issued.
+FE_WARN = 1e-4
+#: Static tip deflection / L above which a warning is issued, and above which build_model refuses.
+LARGE_DEFLECTION_WARN = 0.05
+LARGE_DEFLECTION_ERROR = 0.5
 
 
 @dataclass(frozen=True)
 class Mode:
-    """One clamped-payload mode (0-based ``index``)."""
+    """One mode (0-based ``index``): clamped-payload (the basis) or pinned-hub."""
     index: int
     lam: float                    # lambda = beta * L (dimensionless)
     beta_per_m: float             # beta = lam / L
@@ -42,27 +68,46 @@ class Mode:
     tip_slope_per_modal_coordinate: float         # phi'(L)
     fe_relative_difference: float  # |f_exact - f_FE| / f_exact
     pinned_hub_frequency_hz: float | None = None  # same mode with the hub free (inertia J_hub + J_m N^2)
+    # --- added fields (defaults keep the contract) ---
+    source: str = "geometry"                      # "geometry" | "measured"
+    geometry_frequency_hz: float | None = None    # the geometric value when measured data replace it
+    measured: dict | None = None                  # frequency, damping, CIs (E7)
+    boundary: str = "clamped"                     # which boundary set the mode belongs to
+    length_m: float | None = None                 # L (for the stable basis)
+    stable_coefficients: tuple[float, float, float, float] | None = None
+    # phi = a cos bx + b sin bx + c exp(-bx) + d exp(-b(L - x)): no cancellation at high modes
+    k_dyn: float = float("nan")                   # eq. 12: -participation * strain, strain/rad
+    k_stat_strain: float = float("nan")           # eq. 12 at theta=0: -g k_stat * strain, 1/s^2
+    gauge_curvature_ratio: float = float("nan")   # |phi''(x_s)| / max |phi''| on the link
+    fe_frequency_hz: float | None = None          # the FE cross-check frequency
+
+    def _eval(self, x, k: int) -> np.ndarray:
+        if self.stable_coefficients is not None and self.length_m is not None:
+            from fltune.modal import eval_stable
+            return eval_stable(self.stable_coefficients, self.beta_per_m, self.length_m, x, k)
+        b = self.beta_per_m
+        x = np.asarray(x, dtype=float)
+        c1, c2, c3, c4 = self.coefficients
+        ph = k * math.pi / 2.0
+        # cosh/sinh derivatives alternate
+        ch, sh = (np.cosh(b * x), np.sinh(b * x)) if k % 2 == 0 else (np.sinh(b * x), np.cosh(b * x))
+        return b ** k * (c1 * np.cos(b * x + ph) + c2 * np.sin(b * x + ph) + c3 * ch + c4 * sh)
 
     def shape(self, x) -> np.ndarray:
         """phi(x), mass-normalised, x in m (array or scalar)."""
-        b = self.beta_per_m
-        x = np.asarray(x, dtype=float)
-        c1, c2, c3, c4 = self.coefficients
-        return c1 * np.cos(b * x) + c2 * np.sin(b * x) + c3 * np.cosh(b * x) + c4 * np.sinh(b * x)
+        return self._eval(x, 0)
 
     def slope(self, x) -> np.ndarray:
         """phi'(x), 1/m units of shape."""
-        b = self.beta_per_m
-        x = np.asarray(x, dtype=float)
-        c1, c2, c3, c4 = self.coefficients
-        return b * (-c1 * np.sin(b * x) + c2 * np.cos(b * x) + c3 * np.sinh(b * x) + c4 * np.cosh(b * x))
+        return self._eval(x, 1)
 
     def curvature(self, x) -> np.ndarray:
         """phi''(x)."""
-        b = self.beta_per_m
-        x = np.asarray(x, dtype=float)
-        c1, c2, c3, c4 = self.coefficients
-        return b * b * (-c1 * np.cos(b * x) - c2 * np.sin(b * x) + c3 * np.cosh(b * x) + c4 * np.sinh(b * x))
+        return self._eval(x, 2)
+
+    def derivative(self, x, k: int = 0) -> np.ndarray:
+        """k-th x-derivative of phi."""
+        return self._eval(x, k)
 
 
 @dataclass(frozen=True)
@@ -71,6 +116,9 @@ class RigidBody:
     gravity_torque_nm: float      # c in tau_gc = c cos(theta): (m_link L/2 + M L) g
     link_inertia_kg_m2: float
     reflected_rotor_inertia_kg_m2: float
+    hub_inertia_kg_m2: float = 0.0
+    payload_inertia_kg_m2: float = 0.0   # M L^2 + J about the joint
+    mass_kg: float = 0.0                 # link + payload
 
 
 @dataclass(frozen=True)
@@ -84,6 +132,24 @@ class GravityDeflection:
     first_order_max_error_rad: float  # max |exact - first-order| over the table range
     table_theta_rad: tuple[float, ...]
     table_offset_rad: tuple[float, ...]
+    # --- added fields ---
+    length_m: float = float("nan")
+    modal_tip_deflection_m: float = float("nan")   # the same through the n clamped modes
+    modal_coordinates: tuple[float, ...] = ()       # static eta_j at theta = 0, sqrt(kg) m
+    tip_error_without_compensation_m: float = float("nan")  # L * |atan(w_L(0)/L)| at theta = 0
+
+    def tip_deflection(self, theta) -> np.ndarray:
+        """Signed static tip deflection at joint angle theta, m (``w_L(0) cos theta``)."""
+        return self.tip_deflection_m * np.cos(theta)
+
+    def static_strain(self, theta) -> np.ndarray:
+        """Static gauge strain at joint angle theta (``eps(0) cos theta``)."""
+        return self.static_strain_at_gauge * np.cos(theta)
+
+    def joint_offset(self, theta_d) -> np.ndarray:
+        """Exact offset theta_e(theta_d), rad (Newton; see :func:`fltune.statics.joint_offset`)."""
+        from fltune.statics import joint_offset
+        return joint_offset(theta_d, self.tip_deflection_m, self.length_m)
 
 
 @dataclass(frozen=True)
@@ -109,21 +175,322 @@ class Model:
     def n_modes(self) -> int:
         return len(self.modes)
 
+    @property
+    def warnings(self) -> list[str]:
+        return list(self.extra.get("warnings", []))
+
     def to_dict(self) -> dict[str, Any]:
-        """The model file content (schema MODEL_SCHEMA, plain Python types)."""
-        raise NotImplementedError
+        """The model file content (schema MODEL_SCHEMA, plain Python types).
+
+        Keys: ``schema``, ``fltune_version``, ``input_hash``, ``name``, ``boundary``, ``n_modes``,
+        ``robot`` (Robot.to_dict()), ``modes`` (the ``boundary`` set), ``clamped_modes``,
+        ``hub_modes``, ``rigid``, ``gravity``, ``fe_check``, ``warnings``. ``input_hash`` is
+        recomputed from the embedded robot and n_modes (so a replaced robot stays consistent).
+        """
+        from fltune import __version__
+        from fltune.fileio import to_plain
+
+        robot_dict = self.robot.to_dict()
+        out: dict[str, Any] = {
+            "schema": MODEL_SCHEMA,
+            "fltune_version": __version__,
+            "input_hash": input_hash_of(self.robot, self.n_modes),
+            "name": self.robot.name,
+            "boundary": self.boundary,
+            "n_modes": self.n_modes,
+            "modes": [_mode_to_dict(m) for m in self.modes],
+            "clamped_modes": [_mode_to_dict(m) for m in self.basis],
+            "hub_modes": [_mode_to_dict(m) for m in self.hub_modes],
+            "rigid": dataclasses.asdict(self.rigid),
+            "gravity": _gravity_to_dict(self.gravity),
+            "fe_check": self.extra.get("fe_check", {}),
+            "warnings": list(self.extra.get("warnings", [])),
+            "robot": robot_dict,
+        }
+        for k, v in self.extra.items():
+            if k not in out and k not in ("warnings", "fe_check"):
+                out[k] = v
+        return to_plain(out)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any], source: str = "<dict>") -> "Model":
-        """Rebuild from :meth:`to_dict` output (re-validates the embedded robot)."""
-        raise NotImplementedError
+        """Rebuild from :meth:`to_dict` output (re-validates the embedded robot).
+
+        The stored numbers are reloaded as written (measured modes survive). Raises
+        :class:`fltune.errors.InputError` on a wrong schema, a missing/ill-typed field or an
+        ``input_hash`` that does not match the embedded robot.
+        """
+        return _model_from_dict(data, source)
 
 
-def build_model(robot, n_modes: int = 3) -> Model:
-    """Robot description -> modal model (exact EB modes, FE cross-check, statics)."""
-    raise NotImplementedError
+# ----------------------------------------------------------------------------------------------
+# building
+# ----------------------------------------------------------------------------------------------
+
+def input_hash_of(robot, n_modes: int) -> str:
+    """``canonical_hash({"robot": robot.to_dict(), "n_modes": n_modes})`` (16 hex chars)."""
+    from fltune.fileio import canonical_hash
+    return canonical_hash({"robot": robot.to_dict(), "n_modes": int(n_modes)})
+
+
+def _mode_quantities(beam, exact, robot, boundary: str, damping: float, fe_omega: float,
+                     fe_ok: bool) -> Mode:
+    from fltune.modal import gauss_legendre_nodes
+    L = beam.length_m
+    x, w = gauss_legendre_nodes(L)
+    phi = exact.derivative(x, 0)
+    phi_l = float(exact.derivative(L, 0))
+    dphi_l = float(exact.derivative(L, 1))
+    part = (beam.rho_a_kg_m * float(np.sum(w * x * phi)) + beam.tip_mass_kg * L * phi_l
+            + beam.tip_inertia_kg_m2 * dphi_l)
+    kstat = beam.rho_a_kg_m * float(np.sum(w * phi)) + beam.tip_mass_kg * phi_l
+    xs = robot.strain_gauge.position_m
+    h2 = robot.link.section.outer_fiber_m
+    curv_s = float(exact.derivative(xs, 2))
+    strain = h2 * curv_s
+    xx = np.linspace(0.0, L, 4001)
+    cmax = float(np.max(np.abs(exact.derivative(xx, 2))))
+    ratio = abs(curv_s) / cmax if cmax > 0 else float("nan")
+    f = exact.frequency_hz
+    return Mode(
+        index=exact.index, lam=exact.lam, beta_per_m=exact.beta_per_m, omega_rad_s=exact.omega_rad_s,
+        frequency_hz=f, damping_ratio=float(damping), coefficients=exact.coefficients,
+        modal_mass_kg=1.0 / phi_l ** 2, participation=part, gravity_load_factor=kstat,
+        strain_per_modal_coordinate=strain, tip_displacement_per_modal_coordinate=phi_l,
+        tip_slope_per_modal_coordinate=dphi_l,
+        fe_relative_difference=(abs(exact.omega_rad_s - fe_omega) / exact.omega_rad_s
+                                if fe_ok else float("nan")),
+        boundary=boundary, length_m=L, stable_coefficients=exact.stable,
+        k_dyn=0.0 - part * strain, k_stat_strain=0.0 - robot.gravity_m_s2 * kstat * strain,
+        gauge_curvature_ratio=ratio,
+        fe_frequency_hz=fe_omega / (2 * math.pi) if fe_ok else None,
+    )
+
+
+def build_model(robot, n_modes: int = 3, fe_elements: int = FE_ELEMENTS) -> Model:
+    """Robot description -> modal model (exact EB modes, FE cross-check, statics).
+
+    Parameters
+    ----------
+    robot : fltune.robot.Robot
+    n_modes : int
+        Number of modes, 1..10 (default 3).
+    fe_elements : int
+        Hermite-cubic elements of the cross-check (default FE_ELEMENTS = 120).
+
+    Returns
+    -------
+    Model
+        ``modes`` is the ``robot.boundary`` set; ``clamped_modes`` (the basis) and ``hub_modes``
+        are always both computed. Warnings (gauge near a curvature node, FE mismatch) are in
+        ``model.extra["warnings"]``.
+
+    Raises
+    ------
+    InputError
+        ``n_modes`` out of range.
+    """
+    from fltune import __version__
+    from fltune.errors import InputError
+    from fltune.modal import MAX_MODES, BeamData, exact_modes, fe_frequencies
+    from fltune import statics as st
+
+    if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) \
+            or not 1 <= int(n_modes) <= MAX_MODES:
+        raise InputError(f"must be an integer from 1 to {MAX_MODES}, got {n_modes!r}",
+                         field="n_modes")
+    n = int(n_modes)
+    beam = BeamData.from_robot(robot)
+    link = robot.link
+    L = beam.length_m
+
+    sets: dict[str, tuple[Mode, ...]] = {}
+    fe_info: dict[str, Any] = {"method": "hermite-cubic, consistent mass, lumped payload",
+                               "elements": int(fe_elements)}
+    warnings: list[str] = []
+    for bnd in ("clamped", "pinned-hub"):
+        ex = exact_modes(beam, n, bnd)
+        fe = fe_frequencies(beam, n, bnd, fe_elements)
+        modes = tuple(_mode_quantities(beam, e, robot, bnd, link.damping_for_mode(e.index),
+                                       float(fe[e.index]), True) for e in ex)
+        sets[bnd] = modes
+        key = "clamped" if bnd == "clamped" else "pinned_hub"
+        fe_info[key] = [m.fe_relative_difference for m in modes]
+        for m in modes:
+            if m.fe_relative_difference > FE_WARN:
+                warnings.append(f"{bnd} mode {m.index + 1}: exact and finite-element frequencies "
+                                f"differ by {m.fe_relative_difference:.1e} (> {FE_WARN:g})")
+    fe_info["max_relative_difference"] = max(fe_info["clamped"] + fe_info["pinned_hub"])
+    clamped = sets["clamped"]
+    hub = sets["pinned-hub"]
+    clamped = tuple(dataclasses.replace(c, pinned_hub_frequency_hz=h.frequency_hz)
+                    for c, h in zip(clamped, hub))
+    xs = robot.strain_gauge.position_m
+    for m in clamped:
+        if m.gauge_curvature_ratio < CURVATURE_NODE_RATIO:
+            warnings.append(
+                f"mode {m.index + 1} ({m.frequency_hz:.4g} Hz): the strain gauge at x_s = {xs:g} m "
+                f"sits near a curvature node (|phi''(x_s)| = {100 * m.gauge_curvature_ratio:.1f} % "
+                f"of max |phi''| on the link, criterion < {100 * CURVATURE_NODE_RATIO:g} %): "
+                f"the gauge barely sees this mode")
+
+    # rigid body
+    j_link = beam.rho_a_kg_m * L ** 3 / 3.0
+    j_pay = beam.tip_mass_kg * L ** 2 + beam.tip_inertia_kg_m2
+    j_rot = robot.joint.reflected_rotor_inertia_kg_m2
+    j_hub = robot.joint.hub_inertia_kg_m2
+    rigid = RigidBody(
+        inertia_kg_m2=j_hub + j_rot + j_link + j_pay,
+        gravity_torque_nm=(beam.link_mass_kg * L / 2.0 + beam.tip_mass_kg * L) * robot.gravity_m_s2,
+        link_inertia_kg_m2=j_link, reflected_rotor_inertia_kg_m2=j_rot, hub_inertia_kg_m2=j_hub,
+        payload_inertia_kg_m2=j_pay, mass_kg=beam.link_mass_kg + beam.tip_mass_kg)
+
+    # statics (eqs. 13-15)
+    sb = st.StaticBeam.from_robot(robot)
+    w0 = st.tip_deflection(sb, 0.0)
+    if not abs(w0) < LARGE_DEFLECTION_ERROR * L:
+        raise InputError(f"gravity would deflect the tip by {w0:.4g} m on a {L:g} m link: far beyond "
+                         f"the small-deflection model (stiffen link.section, lighten payload.mass "
+                         f"or set gravity: 0 for a horizontal arm)", field="link.section",
+                         source=robot.source)
+    if abs(w0) > LARGE_DEFLECTION_WARN * L:
+        warnings.append(f"static tip deflection {w0 * 1e3:.3g} mm is {100 * abs(w0) / L:.1f} % of the "
+                        f"link length (> {100 * LARGE_DEFLECTION_WARN:g} %): small-deflection "
+                        f"statics and modes lose accuracy")
+    th, off = st.offset_table(w0, L, robot.joint.range_rad, st.TABLE_POINTS)
+    c = st.first_order_coefficient(w0, L)
+    eta = st.modal_static_coordinates([m.omega_rad_s for m in clamped],
+                                      [m.gravity_load_factor for m in clamped],
+                                      robot.gravity_m_s2, 0.0)
+    grav = GravityDeflection(
+        tip_deflection_m=w0, tip_slope_rad=st.tip_slope(sb, 0.0),
+        static_strain_at_gauge=st.static_strain(sb, xs, link.section.outer_fiber_m, 0.0),
+        joint_offset_rad=float(st.joint_offset(0.0, w0, L)), coefficient_rad=c,
+        first_order_max_error_rad=float(np.max(np.abs(off - c * np.cos(th)))),
+        table_theta_rad=tuple(float(v) for v in th), table_offset_rad=tuple(float(v) for v in off),
+        length_m=L,
+        modal_tip_deflection_m=float(sum(e * m.tip_displacement_per_modal_coordinate
+                                         for e, m in zip(eta, clamped))),
+        modal_coordinates=tuple(float(v) for v in eta),
+        tip_error_without_compensation_m=L * abs(math.atan(w0 / L)),
+    )
+    try:
+        ihash = input_hash_of(robot, n)
+    except NotImplementedError:  # pragma: no cover - robot.to_dict not available
+        ihash = ""
+    modes = clamped if robot.boundary == "clamped" else hub
+    return Model(robot=robot, modes=modes, rigid=rigid, gravity=grav, boundary=robot.boundary,
+                 clamped_modes=clamped, hub_modes=hub, fltune_version=__version__,
+                 input_hash=ihash, extra={"warnings": warnings, "fe_check": fe_info})
+
+
+# ----------------------------------------------------------------------------------------------
+# (de)serialisation
+# ----------------------------------------------------------------------------------------------
+
+_MODE_FIRST = ("index", "frequency_hz", "omega_rad_s", "damping_ratio",
+               "strain_per_modal_coordinate")
+
+
+def _mode_to_dict(m: Mode) -> dict[str, Any]:
+    d = dataclasses.asdict(m)
+    out = {k: d.pop(k) for k in _MODE_FIRST}
+    out.update(d)
+    L = m.length_m
+    if L:
+        xs = np.linspace(0.0, L, SHAPE_SAMPLES)
+        out["shape_samples"] = {"x_m": [float(v) for v in xs],
+                                "phi": [float(v) for v in m.shape(xs)]}
+    return out
+
+
+def _gravity_to_dict(g: GravityDeflection) -> dict[str, Any]:
+    return dataclasses.asdict(g)
+
+
+def _fail(source: str, fld: str, msg: str):
+    from fltune.errors import InputError
+    return InputError(msg, field=fld, source=source)
+
+
+def _take(cls, d: Any, source: str, path: str, tuples: tuple[str, ...] = ()):
+    """Instantiate dataclass ``cls`` from mapping ``d`` (unknown keys ignored: derived data)."""
+    if not isinstance(d, dict):
+        raise _fail(source, path, f"must be a mapping, got {type(d).__name__}")
+    kwargs = {}
+    for f in dataclasses.fields(cls):
+        if f.name in d:
+            v = d[f.name]
+            if f.name in tuples and v is not None:
+                if not isinstance(v, (list, tuple)):
+                    raise _fail(source, f"{path}.{f.name}", f"must be a list, got {v!r}")
+                v = tuple(float(x) for x in v)
+            kwargs[f.name] = v
+        elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+            raise _fail(source, f"{path}.{f.name}", "missing (not a model written by fltune identify?)")
+    for k, v in kwargs.items():
+        if isinstance(v, str) and v in ("inf", "-inf", "nan"):   # JSON non-finite floats
+            kwargs[k] = float(v)
+    try:
+        return cls(**kwargs)
+    except TypeError as exc:  # pragma: no cover - defensive
+        raise _fail(source, path, f"bad field ({exc})") from None
+
+
+def _model_from_dict(data: dict[str, Any], source: str) -> Model:
+    from fltune.robot import robot_from_dict
+
+    if not isinstance(data, dict):
+        raise _fail(source, "", f"must be a mapping, got {type(data).__name__}")
+    schema = data.get("schema")
+    if schema != MODEL_SCHEMA:
+        raise _fail(source, "schema", f"must be {MODEL_SCHEMA!r}, got {schema!r}")
+    if "robot" not in data:
+        raise _fail(source, "robot", "missing (the model embeds its robot description)")
+    robot = robot_from_dict(data["robot"], f"{source} (robot)")
+
+    def modes(key: str, required: bool) -> tuple[Mode, ...]:
+        lst = data.get(key)
+        if lst is None and not required:
+            return ()
+        if not isinstance(lst, list) or not lst:
+            raise _fail(source, key, f"must be a non-empty list of modes, got {lst!r}")
+        return tuple(_take(Mode, m, source, f"{key}[{i}]",
+                           ("coefficients", "stable_coefficients")) for i, m in enumerate(lst))
+
+    ms = modes("modes", True)
+    clamped = modes("clamped_modes", False) or (ms if data.get("boundary", "clamped") == "clamped"
+                                                else ())
+    hub = modes("hub_modes", False)
+    expected = input_hash_of(robot, len(ms))
+    got = data.get("input_hash")
+    if got != expected:
+        raise _fail(source, "input_hash",
+                    f"does not match the embedded robot and n_modes (expected {expected}, got "
+                    f"{got!r}): the robot section was edited; re-run fltune identify")
+    rigid = _take(RigidBody, data.get("rigid"), source, "rigid")
+    grav = _take(GravityDeflection, data.get("gravity"), source, "gravity",
+                 ("table_theta_rad", "table_offset_rad", "modal_coordinates"))
+    known = {"schema", "fltune_version", "input_hash", "name", "boundary", "n_modes", "modes",
+             "clamped_modes", "hub_modes", "rigid", "gravity", "robot", "fe_check", "warnings"}
+    extra = {"warnings": list(data.get("warnings") or []), "fe_check": data.get("fe_check") or {}}
+    extra.update({k: v for k, v in data.items() if k not in known})
+    return Model(robot=robot, modes=ms, rigid=rigid, gravity=grav,
+                 boundary=str(data.get("boundary", robot.boundary)), clamped_modes=clamped,
+                 hub_modes=hub, fltune_version=str(data.get("fltune_version", "")),
+                 input_hash=expected, extra=extra)
 
 
 def load_model(path) -> Model:
-    """Read a model file written by ``fltune identify`` (or a robot file, identified on the fly)."""
-    raise NotImplementedError
+    """Read a model file written by ``fltune identify`` (or a robot file, identified on the fly).
+
+    A file with ``schema: fltune-model/1`` is a model (reloaded, see :meth:`Model.from_dict`);
+    a file without ``schema`` is treated as a robot description and identified with 3 modes.
+    """
+    from fltune.fileio import read_yaml
+    from fltune.robot import robot_from_dict
+
+    data = read_yaml(path)
+    if "schema" in data:
+        return Model.from_dict(data, str(path))
+    return build_model(robot_from_dict(data, str(path)))

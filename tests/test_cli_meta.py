@@ -20,10 +20,10 @@ def _modules_loaded_by(args: list[str]) -> set[str]:
         "from fltune.cli.main import main\n"
         f"try:\n    main({args!r}, standalone_mode=False)\n"
         "except SystemExit:\n    pass\n"
-        "print('\\n'.join(sorted(sys.modules)))\n"
+        "sys.stderr.write('\\n'.join(sorted(sys.modules)))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    return set(out.stdout.split())
+    return set(out.stderr.split())
 
 
 def test_help_and_version_import_no_heavy_library():

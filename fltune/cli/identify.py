@@ -1,0 +1,135 @@
+"""``fltune identify``: robot description (+ measured logs) -> modal model file.
+
+Thin: parse options, call :func:`fltune.model.build_model` (and
+:func:`fltune.ident.identify_from_logs` when logs are given), write the model, print a summary on
+stderr. Importing this module loads click only.
+"""
+
+from __future__ import annotations
+
+import click
+
+from fltune.cli.common import echo_err, handle_errors, write_output
+
+__all__ = ["command", "summary_lines"]
+
+
+def summary_lines(model) -> list[str]:
+    """Readable summary of a model (for stderr)."""
+    r = model.robot
+    g = model.gravity
+    rb = model.rigid
+    hub = {m.index: m for m in model.hub_modes}
+    lines = [
+        f"fltune identify: {r.name or r.source or 'robot'}  (boundary {model.boundary}, "
+        f"{model.n_modes} modes, input hash {model.input_hash})",
+        "",
+        " mode  f clamped Hz  f pinned-hub Hz   zeta    strain/eta 1/(sqrt(kg) m)  k_dyn strain/rad"
+        "  FE diff   source",
+    ]
+    for m in model.basis:
+        h = hub.get(m.index)
+        fh = f"{h.frequency_hz:15.4f}" if h is not None else f"{'-':>15}"
+        lines.append(f" {m.index + 1:4d}  {m.frequency_hz:12.4f}  {fh}  {m.damping_ratio:7.4f}"
+                     f"  {m.strain_per_modal_coordinate:+26.5e}  {m.k_dyn:+16.4e}"
+                     f"  {m.fe_relative_difference:8.1e}   {m.source}")
+    lines += [
+        "",
+        f" rigid inertia about the joint   {rb.inertia_kg_m2:.6g} kg m^2 "
+        f"(hub {rb.hub_inertia_kg_m2:.4g} + rotor J_m N^2 {rb.reflected_rotor_inertia_kg_m2:.4g} + "
+        f"link {rb.link_inertia_kg_m2:.4g} + payload {rb.payload_inertia_kg_m2:.4g})",
+        f" gravity torque tau_gc(0)       {rb.gravity_torque_nm:.6g} N m  (tau_gc = c cos theta)",
+        f" static tip deflection w_L(0)   {g.tip_deflection_m * 1e3:+.4f} mm  "
+        f"(through {model.n_modes} modes: {g.modal_tip_deflection_m * 1e3:+.4f} mm)",
+        f" static tip slope w'_L(0)       {g.tip_slope_rad:+.6g} rad",
+        f" static strain at gauge eps(0)  {g.static_strain_at_gauge * 1e6:+.3f} microstrain",
+        f" joint offset theta_e(0)        {g.joint_offset_rad:+.6g} rad  "
+        f"(first order c = {g.coefficient_rad:+.6g} rad, max error "
+        f"{g.first_order_max_error_rad:.2e} rad over {len(g.table_theta_rad)} table points)",
+    ]
+    warnings = list(model.extra.get("warnings", []))
+    if warnings:
+        lines.append("")
+        lines += [f" warning: {w}" for w in warnings]
+    return lines
+
+
+@click.command(name="identify")
+@click.argument("robot_file", metavar="ROBOT.yaml", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", "output", type=click.Path(dir_okay=False), default=None,
+              help="Write the model here (atomic; JSON if the name ends in .json, else YAML). "
+                   "Without -o (and without --json) the YAML goes to stdout.")
+@click.option("--json", "as_json", is_flag=True, help="Print the model as JSON on stdout (no "
+              "summary).")
+@click.option("--modes", "n_modes", type=click.IntRange(1, 10), default=3, show_default=True,
+              help="Number of modes (1-10).")
+@click.option("--strain-log", type=click.Path(dir_okay=False), default=None,
+              help="Measured strain ring-down (CSV): calibrate frequencies and damping.")
+@click.option("--motor-log", type=click.Path(dir_okay=False), default=None,
+              help="Measured motor log (CSV): identify joint inertia and friction.")
+@click.option("--microstrain", is_flag=True, help="The strain log is in microstrain.")
+@click.option("--plots", "plots_dir", type=click.Path(file_okay=False), default=None,
+              help="Write fit plots into this directory (with logs).")
+@handle_errors
+def command(robot_file, output, as_json, n_modes, strain_log, motor_log, microstrain, plots_dir):
+    """Robot description (+ measured logs) -> modal model.
+
+    Computes the exact Euler-Bernoulli modes of the link clamped at the hub with the payload at
+    the tip (and the pinned-hub modes), cross-checks them with finite elements, and adds the rigid
+    body data and the gravity deflection / joint offset map (eqs. 13-15). With --strain-log or
+    --motor-log the model is calibrated from measurements.
+
+    \b
+    Examples:
+      fltune identify recipes/paper-al-beam.yaml -o model.yaml
+      fltune identify recipes/paper-al-beam.yaml --json --modes 5
+    """
+    from fltune.fileio import dump_json, dump_yaml
+    from fltune.model import build_model
+    from fltune.robot import load_robot
+
+    robot = load_robot(robot_file)
+    model = build_model(robot, n_modes)
+    report = None
+    if strain_log or motor_log:
+        model, report = _calibrate(robot, model, strain_log, motor_log, plots_dir, microstrain,
+                                   n_modes)
+    data = model.to_dict()
+    if report is not None and "identification" not in data:
+        from fltune.fileio import to_plain
+        data["identification"] = to_plain(report)
+    if output:
+        write_output(output, dump_json(data) if str(output).lower().endswith(".json")
+                     else dump_yaml(data))
+    if as_json:
+        click.echo(dump_json(data), nl=False)
+        return
+    if not output:
+        click.echo(dump_yaml(data), nl=False)
+    for line in summary_lines(model):
+        echo_err(line)
+    if report is not None:
+        for line in _report_lines(report):
+            echo_err(line)
+    if output:
+        echo_err(f"\nwrote {output}")
+
+
+def _report_lines(report) -> list[str]:
+    try:
+        from fltune.ident import report_lines
+    except ImportError:  # pragma: no cover - older fltune.ident
+        return []
+    lines = report_lines(report)
+    return [""] + list(lines) if lines else []
+
+
+def _calibrate(robot, model, strain_log, motor_log, plots_dir, microstrain, n_modes):
+    from fltune.errors import FltuneError
+    try:
+        from fltune.ident import identify_from_logs
+    except ImportError:
+        raise FltuneError("calibration from logs is not available: fltune.ident.identify_from_logs "
+                          "is missing from this installation") from None
+    return identify_from_logs(robot, model, strain_log=strain_log, motor_log=motor_log,
+                              plots_dir=plots_dir, microstrain=microstrain, n_modes=n_modes)
