@@ -1,0 +1,287 @@
+"""Certificates: H-infinity norms (bounded-real lemma SDP), the small-gain bound on K_s (eqs. 32-35) and
+the circle criterion for the joint loop with the torque saturation (cvxpy + Clarabel).
+
+Numerics (numerics-notes): the LMIs are solved on a BALANCED realisation (Gramians from
+``scipy.linalg.solve_continuous_lyapunov``, square-root balancing, states with Hankel singular values
+below ``1e-11 sigma_max`` truncated = the non-minimal part removed) and with the output scaled by the
+sweep estimate so that the optimal gamma is about 1. A solver status other than ``optimal`` raises
+:class:`fltune.errors.FltuneError`, and every SDP norm is cross-checked against a dense frequency sweep
+(relative 1e-3).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from fltune.errors import FltuneError
+
+__all__ = ["balanced_realization", "hinf_norm_sweep", "hinf_norm_sdp", "hinf_norm_sdp_discrete", "hinf_norm", "HinfResult",
+           "small_gain_bounds", "circle_criterion", "CircleResult"]
+
+
+def _abcd(sys):
+    return (np.asarray(sys.A, float), np.asarray(sys.B, float), np.asarray(sys.C, float),
+            np.asarray(sys.D, float))
+
+
+def balanced_realization(A, B, C, D, tol: float = 1e-11, discrete: bool = False):
+    """Square-root balanced realisation of a stable continuous (or, ``discrete=True``, discrete-time)
+    system (scipy only).
+
+    Returns (Ab, Bb, Cb, D, hsv) with the states of Hankel singular value < tol * max removed.
+    """
+    from scipy.linalg import solve_continuous_lyapunov, solve_discrete_lyapunov, eigh, svd
+
+    ev = np.linalg.eigvals(A)
+    if (np.max(np.abs(ev)) >= 1.0) if discrete else (np.max(ev.real) >= 0):
+        raise FltuneError("balanced realisation needs a stable system")
+    if discrete:
+        Wc = solve_discrete_lyapunov(A, B @ B.T)
+        Wo = solve_discrete_lyapunov(A.T, C.T @ C)
+    else:
+        Wc = solve_continuous_lyapunov(A, -B @ B.T)
+        Wo = solve_continuous_lyapunov(A.T, -C.T @ C)
+
+    def sqrtm_psd(W):
+        W = 0.5 * (W + W.T)
+        lam, U = eigh(W)
+        lam = np.clip(lam, 0.0, None)
+        return U * np.sqrt(lam)
+
+    Lc, Lo = sqrtm_psd(Wc), sqrtm_psd(Wo)
+    U, s, Vt = svd(Lo.T @ Lc)
+    keep = s > tol * s[0]
+    U, s, V = U[:, keep], s[keep], Vt[keep].T
+    Sih = np.diag(1.0 / np.sqrt(s))
+    Tm = Lc @ V @ Sih           # x = Tm xb
+    Ti = Sih @ U.T @ Lo.T       # xb = Ti x
+    return Ti @ A @ Tm, Ti @ B, C @ Tm, D, s
+
+
+def hinf_norm_sweep(sys, n: int = 4000, refine: bool = True) -> tuple[float, float]:
+    """Peak gain (largest singular value) over a dense log grid + local refinement (continuous SISO or
+    MIMO). Returns (norm, frequency rad/s)."""
+    from scipy.optimize import minimize_scalar
+    A, B, C, D = _abcd(sys)
+    T = _dt(sys)
+    ev = np.linalg.eigvals(A)
+    if T:
+        evs = np.log(ev[np.abs(ev) > 1e-12].astype(complex)) / T
+    else:
+        evs = ev
+    wn = np.abs(evs[np.abs(evs) > 0])
+    lo = max(wn.min() / 100.0 if wn.size else 1e-3, 1e-6)
+    hi = (wn.max() * 100.0) if wn.size else 1e3
+    if T:
+        hi = math.pi / T
+    w = np.logspace(math.log10(lo), math.log10(hi), n)
+    w = np.unique(np.concatenate([w, np.abs(evs.imag[(evs.imag > 0) & (np.abs(evs.imag) <= hi)])]))
+    I = np.eye(A.shape[0])
+
+    def zof(om):
+        return np.exp(1j * om * T) if T else 1j * om
+
+    def gain(om):
+        H = C @ np.linalg.solve(zof(om) * I - A, B) + D
+        return float(np.linalg.svd(H, compute_uv=False)[0])
+
+    g = _grid_gain(A, B, C, D, w, T)
+    if g is None:
+        g = np.array([gain(om) for om in w])
+    i = int(np.argmax(g))
+    best, wbest = g[i], w[i]
+    if refine:
+        a, b = w[max(i - 1, 0)], w[min(i + 1, len(w) - 1)]
+        r = minimize_scalar(lambda om: -gain(om), bounds=(a, b), method="bounded",
+                            options={"xatol": 1e-10 * b})
+        if -r.fun > best:
+            best, wbest = -float(r.fun), float(r.x)
+    best = max(best, float(np.linalg.svd(D, compute_uv=False)[0]) if D.size else 0.0)
+    return float(best), float(wbest)
+
+
+def _dt(sys) -> float:
+    dt = getattr(sys, "dt", 0)
+    return 0.0 if dt in (None, True, 0) else float(dt)
+
+
+def _grid_gain(A, B, C, D, w, T: float = 0.0):
+    """Largest singular value on a grid through one eigendecomposition (None if ill-conditioned)."""
+    lam, V = np.linalg.eig(A)
+    if np.linalg.cond(V) > 1e8:
+        return None
+    Bt = np.linalg.solve(V, B)
+    Ct = C @ V
+    z = np.exp(1j * w * T) if T else 1j * w
+    H = np.einsum("ik,wk,kj->wij", Ct, 1.0 / (z[:, None] - lam[None, :]), Bt) + D[None]
+    return np.linalg.svd(H, compute_uv=False)[:, 0]
+
+
+def hinf_norm_sdp_discrete(A, B, C, D, scale: float = 1.0) -> float:
+    """Discrete bounded-real lemma: min t s.t.
+    ``[[A'PA - P + C'C, A'PB + C'D], [B'PA + D'C, B'PB + D'D - t I]] <= 0``, ``P >= 0``."""
+    import cvxpy as cp
+
+    n, m = B.shape
+    Cs, Ds = C / scale, D / scale
+    P = cp.Variable((n, n), symmetric=True)
+    t = cp.Variable()
+    M = cp.bmat([[A.T @ P @ A - P + Cs.T @ Cs, A.T @ P @ B + Cs.T @ Ds],
+                 [B.T @ P @ A + Ds.T @ Cs, B.T @ P @ B + Ds.T @ Ds - t * np.eye(m)]])
+    prob = cp.Problem(cp.Minimize(t), [0.5 * (M + M.T) << 0, P >> 0])
+    try:
+        prob.solve(solver=cp.CLARABEL)
+    except cp.error.SolverError as exc:
+        raise FltuneError(f"discrete bounded-real-lemma SDP: Clarabel failed ({exc})") from None
+    if prob.status != cp.OPTIMAL:
+        raise FltuneError(f"discrete bounded-real-lemma SDP: solver status {prob.status!r}, not optimal")
+    return float(math.sqrt(max(t.value, 0.0))) * scale
+
+
+def hinf_norm_sdp(A, B, C, D, scale: float = 1.0) -> float:
+    """H-infinity norm by the bounded-real lemma: min t s.t.
+    ``[[A'P + PA + C'C, PB + C'D], [B'P + D'C, D'D - t I]] <= 0``, ``P >= 0``; norm = sqrt(t).
+
+    The realisation should be balanced; ``C`` and ``D`` are divided by ``scale`` before solving.
+    """
+    import cvxpy as cp
+
+    n, m = B.shape
+    Cs, Ds = C / scale, D / scale
+    P = cp.Variable((n, n), symmetric=True)
+    t = cp.Variable()
+    M = cp.bmat([[A.T @ P + P @ A + Cs.T @ Cs, P @ B + Cs.T @ Ds],
+                 [B.T @ P + Ds.T @ Cs, Ds.T @ Ds - t * np.eye(m)]])
+    Ms = 0.5 * (M + M.T)
+    prob = cp.Problem(cp.Minimize(t), [Ms << 0, P >> 0])
+    try:
+        prob.solve(solver=cp.CLARABEL)
+    except cp.error.SolverError as exc:
+        raise FltuneError(f"bounded-real-lemma SDP: Clarabel failed ({exc})") from None
+    if prob.status != cp.OPTIMAL:
+        raise FltuneError(f"bounded-real-lemma SDP: solver status {prob.status!r}, not optimal")
+    return float(math.sqrt(max(t.value, 0.0))) * scale
+
+
+@dataclass(frozen=True)
+class HinfResult:
+    norm: float          # SDP value
+    sweep: float         # dense-sweep value
+    peak_rad_s: float
+    rel_diff: float
+    states: int          # states kept by the balanced realisation
+
+    def to_dict(self) -> dict:
+        return {"norm": self.norm, "sweep": self.sweep, "peak_hz": self.peak_rad_s / (2 * math.pi),
+                "relative_difference": self.rel_diff, "states": self.states}
+
+
+def hinf_norm(sys, rtol: float = 1e-3) -> HinfResult:
+    """H-infinity norm of a stable continuous or discrete system by the (continuous / discrete) BRL SDP
+    on a balanced realisation,
+    cross-checked against :func:`hinf_norm_sweep`. Raises FltuneError if they differ by > rtol."""
+    A, B, C, D = _abcd(sys)
+    T = _dt(sys)
+    sweep, wpk = hinf_norm_sweep(sys)
+    Ab, Bb, Cb, Db, hsv = balanced_realization(A, B, C, D, discrete=bool(T))
+    solve = hinf_norm_sdp_discrete if T else hinf_norm_sdp
+    val = solve(Ab, Bb, Cb, Db, scale=sweep if sweep > 0 else 1.0)
+    rel = abs(val - sweep) / max(sweep, 1e-300)
+    if rel > rtol:
+        raise FltuneError(f"H-infinity norm: SDP {val:.6g} and frequency sweep {sweep:.6g} differ by "
+                          f"{rel:.2e} (> {rtol:g})")
+    return HinfResult(val, sweep, wpk, rel, len(hsv))
+
+
+def small_gain_bounds(bp_ss, G_ss) -> dict:
+    """Small-gain bounds on |K_s| (eqs. 33-35): ``1/||BP G||inf`` and the looser
+    ``1/(||BP||inf ||G||inf)``; both systems stable, both continuous or both discrete (same dt)."""
+    nbg = hinf_norm(bp_ss * G_ss)
+    nb = hinf_norm(bp_ss)
+    ng = hinf_norm(G_ss)
+    return {"bound": 1.0 / nbg.norm, "bound_loose": 1.0 / (nb.norm * ng.norm),
+            "norm_bp_g": nbg.to_dict(), "norm_bp": nb.to_dict(), "norm_g": ng.to_dict()}
+
+
+@dataclass(frozen=True)
+class CircleResult:
+    certified: bool            # absolute stability for the full sector [0, 1] (global)
+    sector_lower: float        # smallest k1 for which [k1, 1] is certified (nan if none)
+    torque_bound_nm: float     # F / k1: demands up to this stay in the certified sector
+    detail: str
+
+    def to_dict(self) -> dict:
+        return {"certified": self.certified, "sector_lower": self.sector_lower,
+                "torque_demand_bound_nm": self.torque_bound_nm, "detail": self.detail}
+
+
+def _circle_lmi(A, B, C, k: float) -> float:
+    """Margin s of the S-procedure LMI for ``x' = A x + B w``, ``y = C x``, ``w`` in sector [0, k]:
+    ``[[A'P + PA, PB + lam k C'/2], [., -lam]] + s I <= 0``, ``P >= s I``, trace(P) + lam = 1.
+    Feasible (certified) when the optimal s > 0."""
+    import cvxpy as cp
+
+    n = A.shape[0]
+    P = cp.Variable((n, n), symmetric=True)
+    lam = cp.Variable(nonneg=True)
+    s = cp.Variable()
+    off = P @ B + (k / 2.0) * lam * C.T
+    M = cp.bmat([[A.T @ P + P @ A, off], [off.T, cp.reshape(-lam, (1, 1), order="C")]])
+    Ms = 0.5 * (M + M.T)
+    cons = [Ms + s * np.eye(n + 1) << 0, P - s * np.eye(n) >> 0, cp.trace(P) + lam == 1, s <= 1]
+    prob = cp.Problem(cp.Maximize(s), cons)
+    try:
+        prob.solve(solver=cp.CLARABEL)
+    except cp.error.SolverError as exc:
+        raise FltuneError(f"circle-criterion LMI: Clarabel failed ({exc})") from None
+    if prob.status not in (cp.OPTIMAL,):
+        raise FltuneError(f"circle-criterion LMI: solver status {prob.status!r}, not optimal")
+    return float(s.value)
+
+
+def circle_criterion(loop_ss, torque_limit: float, tol: float = 1e-9) -> CircleResult:
+    """Absolute stability of the joint loop with the torque saturation (circle criterion, KYP LMI).
+
+    ``loop_ss`` is the negative-feedback loop transfer broken at the torque (``tau -> -tau_c``, see
+    :func:`fltune.linear.joint_loop`). With ``u = -L tau`` the demand and ``tau = sat_F(u)``, the
+    saturation lies in the sector [k1, 1] for demands ``|u| <= F/k1``. For each k1 the loop is
+    transformed (``tau = k1 u + w'``, ``w'`` in [0, 1 - k1]) and the LMI is solved on a balanced
+    realisation. ``certified`` is the global sector [0, 1] (needs a Hurwitz open loop; a PID on a
+    free joint has integrators, so it is not); ``sector_lower`` the smallest k1 found by bisection.
+    """
+    A, B, Cl, Dl = _abcd(loop_ss)
+    if abs(Dl).max() > 0:
+        return CircleResult(False, math.nan, math.nan, "loop has feedthrough; not handled")
+    C = -Cl                       # u = C x (demand seen by the saturation)
+
+    def margin(k1: float) -> float:
+        Ak = A + k1 * B @ C
+        if np.max(np.linalg.eigvals(Ak).real) >= -1e-9:
+            return -1.0
+        Ab, Bb, Cb, _, _ = balanced_realization(Ak, B, C, np.zeros((1, 1)))
+        return _circle_lmi(Ab, Bb, Cb, 1.0 - k1)
+
+    if np.max(np.linalg.eigvals(A).real) < -1e-9 and margin(0.0) > tol:
+        return CircleResult(True, 0.0, math.inf, "sector [0, 1] certified (global)")
+    # bisection in log k1 on (1e-8, 1)
+    if margin(1.0 - 1e-6) <= tol:
+        return CircleResult(False, math.nan, math.nan, "not certified for any sector [k1, 1]")
+    lo, hi = -8.0, math.log10(1.0 - 1e-6)
+    if margin(10 ** lo) > tol:
+        hi = lo
+    else:
+        for _ in range(30):
+            mid = 0.5 * (lo + hi)
+            if margin(10 ** mid) > tol:
+                hi = mid
+            else:
+                lo = mid
+            if hi - lo < 0.05:
+                break
+    k1 = 10 ** hi
+    return CircleResult(False, k1, torque_limit / k1,
+                        f"sector [{k1:.3g}, 1] certified: absolutely stable while the torque demand "
+                        f"stays below {torque_limit / k1:.4g} N m; not globally (integrators)")

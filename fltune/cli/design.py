@@ -1,0 +1,96 @@
+"""``fltune design``: model (or robot file) -> PARAMS.yaml. Thin: parse, call fltune.design, print."""
+
+from __future__ import annotations
+
+import click
+
+from fltune.cli.common import echo_err, handle_errors, write_output
+
+__all__ = ["command"]
+
+
+@click.command("design")
+@click.argument("model_file", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
+              help="Write the parameter set (YAML, or JSON with --json) to this file.")
+@click.option("--json", "as_json", is_flag=True, help="JSON instead of YAML.")
+@click.option("--plots", type=click.Path(file_okay=False), default=None,
+              help="Write PNG plots (root locus, damping vs K_s, Bode, offset map) to this directory.")
+@click.option("--certified", is_flag=True, help="Restrict K_s to the small-gain certified range.")
+@click.option("--filter-order", type=int, default=2, show_default=True,
+              help="Band-pass order (even; 2 = one biquad).")
+@click.option("--human-band-hz", type=float, default=None,
+              help="Upper edge of the human-interaction band, Hz [default: requirements.human_band_hz "
+                   "or 2.3].")
+@click.option("--band-ratio", type=float, default=2.0, show_default=True,
+              help="Preferred half-band ratio r of the band-pass (edges f_c/r, f_c*r).")
+@click.option("--payload-points", type=int, default=5, show_default=True,
+              help="Payloads sampled over payload.mass_range (nominal always included).")
+@click.option("--modes", "n_modes", type=int, default=None, help="Use only the first N modes.")
+@click.option("--delay", is_flag=True, help="One-sample torque delay in the discrete design model.")
+@click.option("--damping-floor", type=float, default=None,
+              help="Minimum damping ratio of every closed-loop pole [default: half the smallest "
+                   "open-loop one, at most 0.005].")
+@click.option("--vc-fraction", type=float, default=0.5, show_default=True,
+              help="Peak |v_c| allowed during the reference manoeuvre, as a fraction of V.")
+@click.option("--keep-strain-gain", is_flag=True,
+              help="Use the robot file's controller.strain_gain as given (checked, not optimised).")
+@click.option("--no-circle", is_flag=True, help="Skip the circle-criterion LMI.")
+@handle_errors
+def command(model_file, output, as_json, plots, certified, filter_order, human_band_hz, band_ratio,
+            payload_points, n_modes, delay, damping_floor, vc_fraction, keep_strain_gain, no_circle):
+    """Model -> band-pass, strain gain K_s, deflection map, VB-PSMC parameters.
+
+    MODEL_FILE is a model file from `fltune identify` or a robot file (identified on the fly).
+    Without -o and --json the YAML goes to stdout; a summary table goes to stderr.
+    """
+    from fltune.design import design
+    from fltune.fileio import dump_json, dump_yaml
+    from fltune.model import load_model
+
+    model = load_model(model_file)
+    res = design(model, order=filter_order, human_band_hz=human_band_hz, band_ratio=band_ratio,
+                 certified=certified, payload_points=payload_points, n_modes=n_modes, delay=delay,
+                 damping_floor=damping_floor, vc_fraction=vc_fraction,
+                 keep_strain_gain=keep_strain_gain, circle=not no_circle)
+    params = res.params
+    text = dump_json(params) if as_json else dump_yaml(params)
+    if plots:
+        from fltune.design import write_plots
+        write_plots(res, plots)
+    if output:
+        write_output(output, text)
+    else:
+        click.echo(text, nl=False)
+    echo_err(summary(params))
+
+
+def summary(p: dict) -> str:
+    """Human summary table (stderr)."""
+    sf, f, vb = p["strain_feedback"], p["filter"], p["vbpsmc"]
+    mj = p["margins"]["joint_loop"]
+    lines = [
+        f"fltune design: {p.get('name') or ''}  (sample rate {p['sample_rate_hz']:g} Hz)",
+        f"  band-pass      {f['low_hz']:.3f} - {f['high_hz']:.3f} Hz, centre {f['center_hz']:.3f} Hz, "
+        f"order {f['order']}",
+        f"  K_s            {sf['gain']:.5g} (rad/s)/strain, sign {sf['sign']:+d}, binding: "
+        f"{sf['binding_constraint']}",
+        f"  small-gain     |K_s| < {sf['small_gain_bound']:.5g}: "
+        f"{'certified' if sf['certified'] else 'NOT certified'}",
+        f"  first mode     zeta {sf['damping_ratio_open']:.4f} -> {sf['damping_ratio']:.4f} (nominal), "
+        f"worst {sf['worst_damping_ratio']:.4f}",
+        f"  PID            kp {vb['kp']:.4g}  ki {vb['ki']:.4g}  kd {vb['kd']:.4g}  ({vb['pid_source']})",
+        f"  joint loop     GM {mj['gm_db']:.3g} dB, PM {mj['pm_deg']:.3g} deg",
+        "  payload kg   f1 Hz    zeta0    zeta     GM dB   PM deg   |v_c| rad/s",
+    ]
+    for r in p["per_payload"]:
+        lines.append(f"  {r['payload_mass_kg']:<10.4g} {r['first_mode_hz']:<8.4g} "
+                     f"{r['damping_ratio_open']:<8.4f} {r['damping_ratio']:<8.4f} "
+                     f"{r['strain_loop_gm_db']:<7.3g} {r['strain_loop_pm_deg']:<8.3g} "
+                     f"{r['vc_peak_rad_s']:.3g}")
+    c = p["certificates"].get("circle")
+    if c:
+        lines.append(f"  circle         {c['detail']}")
+    for w in p["warnings"]:
+        lines.append(f"  warning: {w}")
+    return "\n".join(lines)

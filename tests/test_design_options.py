@@ -1,0 +1,67 @@
+"""design_parameters options: unknown keys, --certified, --keep-strain-gain without a gain, PID rule.
+Budget: ~8 s."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fltune.errors import InputError
+
+RECIPE = Path(__file__).resolve().parents[1] / "recipes" / "paper-al-beam.yaml"
+
+
+@pytest.fixture(scope="module")
+def model():
+    from fltune.model import load_model
+    return load_model(RECIPE)
+
+
+def test_unknown_option_is_an_input_error(model):
+    from fltune.design import design_parameters
+    with pytest.raises(InputError, match="unknown design option"):
+        design_parameters(model, ordre=2)
+
+
+def test_certified_restricts_gain_below_small_gain_bound(model):
+    from fltune.design import design_parameters
+    p = design_parameters(model, certified=True, payload_points=1, circle=False)
+    sf = p["strain_feedback"]
+    assert sf["certified"] is True
+    assert abs(sf["gain"]) < sf["small_gain_bound"]
+    assert sf["binding_constraint"] == "small-gain certificate"
+    # still adds damping
+    assert sf["damping_ratio"] > sf["damping_ratio_open"]
+
+
+def test_keep_strain_gain_needs_a_gain(model):
+    from fltune.design import design_parameters
+    robot = model.robot
+    r2 = dataclasses.replace(robot, controller=dataclasses.replace(robot.controller, strain_gain=None))
+    m2 = dataclasses.replace(model, robot=r2)
+    with pytest.raises(InputError, match="controller.strain_gain"):
+        design_parameters(m2, keep_strain_gain=True, payload_points=1, circle=False)
+
+
+def test_pid_rule_places_a_triple_pole_on_the_rigid_model():
+    from fltune.design import pid_rule
+    J, wb, b = 0.1, 8.0, 0.05
+    kp, ki, kd = pid_rule(J, wb, b)
+    roots = np.roots([J, kd + b, kp, ki])
+    assert np.allclose(roots, -wb, atol=1e-3 * wb)
+
+
+def test_pid_rule_used_without_robot_pid_keeps_bandwidth_below_first_mode(model):
+    from fltune.design import design_parameters
+    robot = model.robot
+    r2 = dataclasses.replace(robot, controller=dataclasses.replace(robot.controller, pid=None))
+    p = design_parameters(dataclasses.replace(model, robot=r2), payload_points=1, circle=False)
+    vb = p["vbpsmc"]
+    assert vb["pid_source"].startswith("rule")
+    J = model.rigid.inertia_kg_m2
+    assert math.sqrt(vb["kp"] / (3 * J)) < 2 * math.pi * p["per_payload"][0]["first_mode_hz"] / 4
+    assert p["margins"]["joint_loop"]["gm_db"] > 6 and p["margins"]["joint_loop"]["pm_deg"] > 30
