@@ -8,6 +8,10 @@ from pathlib import Path
 import pytest
 
 os.environ.setdefault("MPLBACKEND", "Agg")
+# Small dense matrices everywhere: threaded BLAS only adds contention on a 2-core machine
+# (measured: a 201x201 eigh 1.35 s threaded under load vs 8 ms single-threaded).
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
 try:
     from hypothesis import HealthCheck, settings

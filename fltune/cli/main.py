@@ -8,8 +8,15 @@ solver-heavy code.
 from __future__ import annotations
 
 import importlib
+import importlib.util
+import os
 
 import click
+
+# fltune works on small dense matrices: a threaded BLAS only adds contention (measured 15-20x
+# slower eigh/SVD under load on 2 cores). Set before any command imports numpy; users can override.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
 from fltune import __version__
 

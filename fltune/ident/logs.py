@@ -1,0 +1,374 @@
+"""Measured log files: CSV reading and validation (the log-format contract of issue 8).
+
+Format (a contract)
+-------------------
+CSV, comma separated, one header row, then one sample per row. Column names are matched after
+stripping blanks and lower-casing; extra columns are ignored.
+
+- strain log: ``time`` (s), ``strain`` (m/m, or microstrain with ``microstrain=True``);
+- motor log: ``time`` (s), ``angle`` (rad, joint side) and either ``torque`` (N m, joint side) or
+  ``current`` (A, motor phase/q-axis current). With ``current`` the joint torque is
+  ``tau = current * joint.torque_constant * joint.gear_ratio`` from the robot file (gearbox
+  efficiency is not modelled). When both are present ``torque`` is used.
+
+Every problem raises :class:`fltune.errors.InputError` with a one-line message naming the file,
+the column and the line (file line numbers, the header is line 1).
+
+Checks and their thresholds
+---------------------------
+- missing column, unparsable number, NaN/inf;
+- time strictly increasing, uniformly sampled: every step within ``TIME_TOLERANCE`` (1 %) of the
+  median step (resample a jittery log onto a uniform grid first);
+- at least ``MIN_STRAIN_SAMPLES`` (100) / ``MIN_MOTOR_SAMPLES`` (200) samples;
+- strain clipping: a run of identical samples at the global maximum or minimum longer than
+  ``max(3, CLIP_PERIOD_FRACTION * samples per period of the dominant spectral peak)``
+  (a sinusoid stays within 3 % of its peak for about 8 % of a period; a flat top that long is a
+  saturated amplifier or ADC). A run that starts at the first sample is the hold before a
+  release, not clipping;
+- motor log: the joint must move (peak speed above ``MIN_MOTOR_SPEED_RAD_S``).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from fltune.errors import InputError
+
+__all__ = [
+    "StrainLog", "MotorLog", "read_strain_log", "read_motor_log", "strain_log_from_arrays",
+    "motor_log_from_arrays", "read_csv_columns", "TIME_TOLERANCE", "MIN_STRAIN_SAMPLES",
+    "MIN_MOTOR_SAMPLES", "CLIP_PERIOD_FRACTION", "MIN_MOTOR_SPEED_RAD_S",
+]
+
+TIME_TOLERANCE = 0.01          # relative deviation of a time step from the median step
+MIN_STRAIN_SAMPLES = 100
+MIN_MOTOR_SAMPLES = 200
+CLIP_PERIOD_FRACTION = 0.08    # flat run at an extreme, as a fraction of the dominant period
+MIN_MOTOR_SPEED_RAD_S = 1e-3   # the joint must move for a friction/inertia fit
+
+
+@dataclass(frozen=True)
+class StrainLog:
+    """A validated strain log (uniform sampling).
+
+    Attributes
+    ----------
+    t : ndarray
+        Time, s.
+    strain : ndarray
+        Strain at the gauge, m/m.
+    source : str
+        File name (for messages).
+    sample_rate_hz : float
+        1 / median time step.
+    """
+    t: np.ndarray
+    strain: np.ndarray
+    source: str
+    sample_rate_hz: float
+
+    @property
+    def n_samples(self) -> int:
+        return int(self.t.size)
+
+
+@dataclass(frozen=True)
+class MotorLog:
+    """A validated motor log (uniform sampling), joint side.
+
+    Attributes
+    ----------
+    t : ndarray
+        Time, s.
+    angle : ndarray
+        Joint angle, rad.
+    torque : ndarray
+        Joint torque, N m (from the ``torque`` column or ``current * k_t * N``).
+    torque_from : str
+        ``"torque"`` or ``"current"``.
+    source : str
+        File name.
+    sample_rate_hz : float
+        1 / median time step.
+    """
+    t: np.ndarray
+    angle: np.ndarray
+    torque: np.ndarray
+    torque_from: str
+    source: str
+    sample_rate_hz: float
+
+    @property
+    def n_samples(self) -> int:
+        return int(self.t.size)
+
+
+def _norm(name: str) -> str:
+    return name.strip().lower()
+
+
+def read_csv_columns(path, required: tuple[str, ...], optional: tuple[str, ...] = (),
+                     one_of: tuple[str, ...] = ()) -> dict[str, np.ndarray]:
+    """Read the named numeric columns of a CSV log with a header row.
+
+    Parameters
+    ----------
+    path : str or Path
+        CSV file.
+    required : tuple of str
+        Columns that must be present.
+    optional : tuple of str
+        Columns read when present.
+    one_of : tuple of str
+        At least one of these must be present (all present ones are read).
+
+    Returns
+    -------
+    dict of str -> ndarray
+        Float arrays keyed by the normalised column name, finite values only.
+
+    Raises
+    ------
+    InputError
+        File missing/unreadable, no header, missing column, unparsable or non-finite value
+        (the message names the file, the column and the line).
+    """
+    src = str(path)
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise InputError("file not found", source=src) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read file ({exc.__class__.__name__})", source=src) from None
+    rows = csv.reader(text.splitlines())
+    try:
+        header = next(rows)
+    except StopIteration:
+        raise InputError("empty file, expected a CSV header row such as 'time,strain'",
+                         source=src) from None
+    names = [_norm(h) for h in header]
+    index = {}
+    for i, n in enumerate(names):
+        index.setdefault(n, i)
+    for col in required:
+        if col not in index:
+            raise InputError(f"missing column; the header has {', '.join(names) or 'nothing'}, "
+                             f"expected {', '.join(required + one_of[:1])}", field=col, source=src)
+    if one_of and not any(c in index for c in one_of):
+        raise InputError(f"missing column: need one of {' or '.join(one_of)}; the header has "
+                         f"{', '.join(names)}", field="/".join(one_of), source=src)
+    wanted = [c for c in required + optional + one_of if c in index]
+    data: dict[str, list[float]] = {c: [] for c in wanted}
+    for lineno, row in enumerate(rows, start=2):
+        if not row or all(not cell.strip() for cell in row):
+            continue  # blank line
+        for c in wanted:
+            j = index[c]
+            cell = row[j].strip() if j < len(row) else ""
+            try:
+                v = float(cell)
+            except ValueError:
+                raise InputError(f"not a number at line {lineno}, got {cell!r}", field=c,
+                                 source=src) from None
+            if not math.isfinite(v):
+                raise InputError(f"must be finite, got {cell} at line {lineno}", field=c,
+                                 source=src)
+            data[c].append(v)
+    return {c: np.asarray(v, dtype=float) for c, v in data.items()}
+
+
+def _check_time(t: np.ndarray, src: str, minimum: int, what: str) -> float:
+    """Validate a time column; return the sample rate (Hz)."""
+    if t.size < minimum:
+        raise InputError(f"too short: a {what} log needs at least {minimum} samples, got {t.size}",
+                         field="time", source=src)
+    dt = np.diff(t)
+    bad = np.flatnonzero(dt <= 0.0)
+    if bad.size:
+        k = int(bad[0])
+        raise InputError(f"must increase strictly, got {t[k + 1]!r} after {t[k]!r} at line {k + 3}",
+                         field="time", source=src)
+    h = float(np.median(dt))
+    dev = np.abs(dt - h) / h
+    bad = np.flatnonzero(dev > TIME_TOLERANCE)
+    if bad.size:
+        k = int(bad[0])
+        raise InputError(f"irregular sampling at line {k + 3}: step {dt[k]:.6g} s vs median "
+                         f"{h:.6g} s (tolerance {TIME_TOLERANCE:.0%}); resample the log onto a "
+                         "uniform time grid", field="time", source=src)
+    return 1.0 / h
+
+
+def _dominant_period_samples(y: np.ndarray) -> float:
+    """Samples per period of the largest spectral peak of the detrended signal (inf if none)."""
+    n = y.size
+    x = np.arange(n)
+    yd = y - np.polyval(np.polyfit(x, y, 1), x)
+    spec = np.abs(np.fft.rfft(yd * np.hanning(n)))
+    if spec.size < 3:
+        return float("inf")
+    k = int(np.argmax(spec[1:]) + 1)
+    return n / k
+
+
+def _check_clipping(y: np.ndarray, src: str, column: str) -> None:
+    """Raise if a run of identical samples sits at the global maximum or minimum (saturation)."""
+    span = float(np.max(y) - np.min(y))
+    if span == 0.0:
+        raise InputError("constant signal: no oscillation found", field=column, source=src)
+    limit = max(3, int(math.ceil(CLIP_PERIOD_FRACTION * min(_dominant_period_samples(y), y.size))))
+    for extreme, word in ((np.max(y), "maximum"), (np.min(y), "minimum")):
+        at = np.concatenate([[False], y == extreme, [False]])
+        edges = np.flatnonzero(np.diff(at.astype(np.int8)))
+        starts, ends = edges[0::2], edges[1::2]          # runs [start, end)
+        for start, end in zip(starts, ends):
+            if start == 0:
+                continue  # a plateau from the first sample: the hold before a release
+            if end - start >= limit:
+                raise InputError(f"clipped sensor: {end - start} consecutive samples stuck at the "
+                                 f"{word} {extreme:.6g} from line {start + 2} (limit {limit}); "
+                                 "reduce the gain or the excitation so the signal stays inside "
+                                 "the sensor range", field=column, source=src)
+
+
+def strain_log_from_arrays(t, strain, source: str = "<arrays>", microstrain: bool = False) -> StrainLog:
+    """Validate time/strain arrays as a strain log (same checks as :func:`read_strain_log`).
+
+    Parameters
+    ----------
+    t : array_like
+        Time, s.
+    strain : array_like
+        Strain, m/m (or microstrain with ``microstrain=True``).
+    source : str
+        Name used in messages.
+    microstrain : bool
+        ``strain`` is in microstrain (converted to m/m).
+
+    Returns
+    -------
+    StrainLog
+    """
+    t = np.asarray(t, dtype=float).ravel()
+    y = np.asarray(strain, dtype=float).ravel()
+    if t.size != y.size:
+        raise InputError(f"time and strain differ in length ({t.size} vs {y.size})", source=source)
+    for name, arr in (("time", t), ("strain", y)):
+        bad = np.flatnonzero(~np.isfinite(arr))
+        if bad.size:
+            raise InputError(f"must be finite, got {arr[bad[0]]} at line {bad[0] + 2}", field=name,
+                             source=source)
+    fs = _check_time(t, source, MIN_STRAIN_SAMPLES, "strain")
+    if microstrain:
+        y = y * 1e-6
+    _check_clipping(y, source, "strain")
+    return StrainLog(t=t, strain=y, source=source, sample_rate_hz=fs)
+
+
+def read_strain_log(path, microstrain: bool = False) -> StrainLog:
+    """Read and validate a strain log CSV (columns ``time``, ``strain``).
+
+    Parameters
+    ----------
+    path : str or Path
+        CSV file with a header row.
+    microstrain : bool
+        The ``strain`` column is in microstrain (1e-6 m/m) instead of m/m.
+
+    Returns
+    -------
+    StrainLog
+
+    Raises
+    ------
+    InputError
+        Any of the checks in the module docstring.
+    """
+    cols = read_csv_columns(path, required=("time", "strain"))
+    return strain_log_from_arrays(cols["time"], cols["strain"], source=str(path),
+                                  microstrain=microstrain)
+
+
+def motor_log_from_arrays(t, angle, torque=None, current=None, robot=None,
+                          source: str = "<arrays>") -> MotorLog:
+    """Validate arrays as a motor log; convert current to joint torque if needed.
+
+    Parameters
+    ----------
+    t, angle : array_like
+        Time (s) and joint angle (rad).
+    torque : array_like, optional
+        Joint torque, N m.
+    current : array_like, optional
+        Motor current, A; needs ``robot.joint.torque_constant_nm_a`` (N m/A, motor side) and
+        ``robot.joint.gear_ratio``: ``tau = i * k_t * N`` (efficiency not modelled).
+    robot : fltune.robot.Robot, optional
+        Needed for current logs.
+    source : str
+        Name for messages.
+    """
+    t = np.asarray(t, dtype=float).ravel()
+    angle = np.asarray(angle, dtype=float).ravel()
+    if torque is not None:
+        tau = np.asarray(torque, dtype=float).ravel()
+        torque_from = "torque"
+    elif current is not None:
+        if robot is None or not getattr(robot.joint, "torque_constant_nm_a", None):
+            raise InputError("a motor log with a 'current' column needs joint.torque_constant "
+                             "(N m/A, motor side) in the robot file, or log 'torque' instead",
+                             field="joint.torque_constant", source=source)
+        kt = float(robot.joint.torque_constant_nm_a)
+        tau = np.asarray(current, dtype=float).ravel() * kt * float(robot.joint.gear_ratio)
+        torque_from = "current"
+    else:
+        raise InputError("missing column: need torque or current", field="torque/current",
+                         source=source)
+    if not (t.size == angle.size == tau.size):
+        raise InputError("time, angle and torque differ in length", source=source)
+    for name, arr in (("time", t), ("angle", angle), (torque_from, tau)):
+        bad = np.flatnonzero(~np.isfinite(arr))
+        if bad.size:
+            raise InputError(f"must be finite, got {arr[bad[0]]} at line {bad[0] + 2}", field=name,
+                             source=source)
+    fs = _check_time(t, source, MIN_MOTOR_SAMPLES, "motor")
+    speed = np.abs(np.diff(angle)) * fs
+    if float(np.max(speed)) < MIN_MOTOR_SPEED_RAD_S:
+        raise InputError("the joint does not move (peak speed below "
+                         f"{MIN_MOTOR_SPEED_RAD_S} rad/s): no excitation to fit inertia and "
+                         "friction", field="angle", source=source)
+    if float(np.ptp(tau)) == 0.0:
+        raise InputError("constant torque: no excitation to fit inertia and friction",
+                         field=torque_from, source=source)
+    return MotorLog(t=t, angle=angle, torque=tau, torque_from=torque_from, source=source,
+                    sample_rate_hz=fs)
+
+
+def read_motor_log(path, robot=None) -> MotorLog:
+    """Read and validate a motor log CSV (``time``, ``angle``, ``torque`` or ``current``).
+
+    Parameters
+    ----------
+    path : str or Path
+        CSV file with a header row.
+    robot : fltune.robot.Robot, optional
+        Required when the log has ``current`` instead of ``torque`` (torque constant, gear ratio).
+
+    Returns
+    -------
+    MotorLog
+
+    Raises
+    ------
+    InputError
+        Missing columns, non-finite values, bad time base, too short, no motion.
+    """
+    cols = read_csv_columns(path, required=("time", "angle"), one_of=("torque", "current"))
+    return motor_log_from_arrays(cols["time"], cols["angle"], torque=cols.get("torque"),
+                                 current=None if "torque" in cols else cols.get("current"),
+                                 robot=robot, source=str(path))
