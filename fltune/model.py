@@ -228,9 +228,14 @@ class Model:
 # ----------------------------------------------------------------------------------------------
 
 def input_hash_of(robot, n_modes: int) -> str:
-    """``canonical_hash({"robot": robot.to_dict(), "n_modes": n_modes})`` (16 hex chars)."""
+    """``canonical_hash({"robot": robot.to_dict() without "requirements", "n_modes": n_modes})``.
+
+    16 hex chars. The ``requirements`` section (verify thresholds) does not change the model, so
+    editing a threshold in a model or parameter file does not invalidate it.
+    """
     from fltune.fileio import canonical_hash
-    return canonical_hash({"robot": robot.to_dict(), "n_modes": int(n_modes)})
+    rdict = {k: v for k, v in robot.to_dict().items() if k != "requirements"}
+    return canonical_hash({"robot": rdict, "n_modes": int(n_modes)})
 
 
 def _mode_quantities(beam, exact, robot, boundary: str, damping: float, fe_omega: float,

@@ -1,0 +1,124 @@
+"""``fltune tune [ROBOT.yaml] [--out DIR]``: identify -> design -> verify -> export in one go.
+
+With no argument it runs the bundled paper recipe (``fltune/recipes/paper-al-beam.yaml``). Every
+artefact goes into DIR (default ``./fltune-out``): ``model.yaml``, ``params.yaml``, ``verify/``
+(report.html, metrics.json, plots), ``export/`` (every format) and ``tune-summary.json``; a summary table
+goes to stderr. Exit 0 when verify passed, 1 when a check failed (the artefacts are still written so
+they can be inspected; ``--strict`` skips the export then), 2 on bad input.
+
+Default run time: a few minutes at most on 2 cores (docs/verify.md, "fltune tune"): design, the four
+scenarios at full length and ``--monte-carlo 16`` samples in-process (``--jobs 1``: a spawned worker
+pays several seconds of imports and CasADi set-up, which only pays off for large Monte Carlo runs).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import click
+
+from fltune.cli.common import echo_err, handle_errors
+
+DEFAULT_RECIPE = "paper-al-beam.yaml"
+
+
+def bundled_recipe() -> Path:
+    """Path of the bundled paper recipe."""
+    import fltune
+    return Path(fltune.__file__).parent / "recipes" / DEFAULT_RECIPE
+
+
+@click.command("tune")
+@click.argument("robot_file", metavar="[ROBOT.yaml]", required=False, type=click.Path(dir_okay=False))
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="fltune-out", show_default=True,
+              help="Directory for every artefact.")
+@click.option("--monte-carlo", "monte_carlo", type=click.IntRange(min=0), default=16, show_default=True,
+              help="Monte Carlo samples in verify's robustness scenario.")
+@click.option("--jobs", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Worker processes for the verify simulations (each pays a few seconds of start-up; "
+                   "worth it for a large --monte-carlo).")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed for verify.")
+@click.option("--modes", type=click.IntRange(min=1, max=10), default=3, show_default=True,
+              help="Flexible modes in the model.")
+@click.option("--strict", is_flag=True, help="Skip the export when a verify check fails.")
+@click.option("--time-scale", type=click.FloatRange(min=0.05, max=10.0), default=1.0, show_default=True,
+              help="Scale verify's hold/contact/recovery durations.")
+@handle_errors
+def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, time_scale):
+    """Robot description -> model -> FL-VB-PSMC parameters -> verification -> firmware exports.
+
+    Without ROBOT.yaml the bundled paper recipe (paper-al-beam) is used.
+    """
+    from fltune.cli.verify import Progress, summary_lines
+    from fltune.design import design_parameters
+    from fltune.export import write_exports
+    from fltune.fileio import atomic_write_text, dump_json, dump_yaml
+    from fltune.model import build_model
+    from fltune.robot import load_robot
+    from fltune.verify import run_verify
+
+    path = Path(robot_file) if robot_file else bundled_recipe()
+    out = Path(out_dir)
+    t0 = time.perf_counter()
+    timings = {}
+    robot = load_robot(path)
+    echo_err(f"tune: {robot.name or path.name} ({path})")
+    model = build_model(robot, n_modes=modes)
+    t1 = time.perf_counter()
+    timings["identify_s"] = t1 - t0
+    params = design_parameters(model)
+    t2 = time.perf_counter()
+    timings["design_s"] = t2 - t1
+    # write model and params only after both succeeded (no half-written run on bad input)
+    atomic_write_text(out / "model.yaml", dump_yaml(model.to_dict()))
+    atomic_write_text(out / "params.yaml", dump_yaml(params))
+    bar = Progress(enabled=sys.stderr.isatty())
+    result = run_verify(params, monte_carlo=monte_carlo, jobs=jobs, seed=seed, report_dir=out / "verify",
+                        progress=bar, time_scale=time_scale)
+    t3 = time.perf_counter()
+    timings["verify_s"] = t3 - t2
+    exported = []
+    if result.passed or not strict:
+        exported = write_exports(params, out / "export")
+    t4 = time.perf_counter()
+    timings["export_s"] = t4 - t3
+    for w in result.warnings:
+        echo_err(f"warning: {w}")
+    for line in summary_lines(result):
+        echo_err(line)
+    sf, vb, fl = params["strain_feedback"], params["vbpsmc"], params["filter"]
+    rows = [
+        ("robot", robot.name or path.name),
+        ("first clamped mode", f"{model.basis[0].frequency_hz:.3f} Hz"),
+        ("PID kp / ki / kd", f"{vb['kp']:g} / {vb['ki']:g} / {vb['kd']:g}"),
+        ("F / V / H", f"{vb['torque_limit']:g} N m / {vb['velocity_limit']:g} rad/s / {vb['time_constant']:g} s"),
+        ("band-pass", f"{fl['low_hz']:.3f}-{fl['high_hz']:.3f} Hz (order {fl['order']})"),
+        ("K_s", f"{sf['gain']:.6g} (zeta1 {sf['damping_ratio_open']:.4f} -> {sf['damping_ratio']:.4f}, "
+                f"small-gain certified: {sf['certified']})"),
+        ("verify", f"{'PASSED' if result.passed else 'FAILED'} "
+                   f"({sum(c.passed for c in result.checks)}/{len(result.checks)} checks)"),
+        ("paper claims reappeared", f"{sum(1 for e in result.paper_comparison if e['reappeared'])}/"
+                                    f"{sum(1 for e in result.paper_comparison if e['reappeared'] is not None)}"),
+        ("model", str(out / "model.yaml")),
+        ("parameters", str(out / "params.yaml")),
+        ("report", str(out / "verify" / "report.html")),
+        ("exports", f"{len(exported)} files in {out / 'export'}" if exported else "skipped (--strict, verify failed)"),
+        ("time", " ".join(f"{k[:-2]} {v:.1f}s" for k, v in timings.items())),
+    ]
+    summary = {"robot": str(path), "passed": result.passed, "artefacts": {
+        "model": "model.yaml", "params": "params.yaml", "report": "verify/report.html",
+        "metrics": "verify/metrics.json", "exports": [str(p.relative_to(out)) for p in exported]},
+        "failed_checks": [c.name for c in result.checks if not c.passed],
+        "paper_comparison": [{"claim": e["claim"], "reappeared": e["reappeared"]} for e in result.paper_comparison]}
+    atomic_write_text(out / "tune-summary.json", dump_json(summary))
+    echo_err("")
+    echo_err("tune summary")
+    w = max(len(k) for k, _ in rows)
+    for k, v in rows:
+        echo_err(f"  {k:<{w}}  {v}")
+    if not result.passed:
+        echo_err("verify FAILED: do not flash these parameters before the failed checks are understood "
+                 "(see the report)")
+    sys.exit(0 if result.passed else 1)

@@ -1,0 +1,123 @@
+"""``fltune verify PARAMS.yaml``: linear checks + the paper's scenarios in simulation, pass/fail.
+
+Exit codes: 0 every check passed, 1 a check failed, 2 bad input. Thin: parses, calls
+:func:`fltune.verify.run_verify`, prints. Heavy imports happen inside the callback.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from fltune.cli.common import echo_err, handle_errors
+
+SCENARIOS = ("free_motion", "collision", "human_push", "robustness")
+
+
+class Progress:
+    """A minimal progress bar on stderr (``progress(total=N)``, then ``progress(1, label)``)."""
+
+    def __init__(self, enabled: bool):
+        self.enabled = enabled
+        self.total = 0
+        self.done = 0
+
+    def __call__(self, n: int = 0, label: str = "", total: int | None = None) -> None:
+        if total is not None:
+            self.total = int(total)
+            return
+        self.done += int(n)
+        if not self.enabled or not self.total:
+            return
+        width = 30
+        filled = int(width * self.done / self.total)
+        sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} {label:<40.40}")
+        if self.done >= self.total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def parse_requirements(items) -> dict:
+    """``KEY=VALUE`` strings -> dict (VALUE a float, or ``null``/``none`` for None)."""
+    from fltune.errors import InputError
+    out = {}
+    for it in items:
+        key, sep, val = it.partition("=")
+        if not sep or not key.strip():
+            raise InputError(f"must be KEY=VALUE, got {it!r}", field="--require")
+        val = val.strip()
+        if val.lower() in ("null", "none"):
+            out[key.strip()] = None
+            continue
+        try:
+            out[key.strip()] = float(val)
+        except ValueError:
+            raise InputError(f"must be a number or null, got {val!r}", field=f"--require {key.strip()}") from None
+    return out
+
+
+def summary_lines(result) -> list[str]:
+    """Readable summary: checks and the paper comparison (for stderr)."""
+    lines = [f"{'check':<52} {'value':>12} {'':>2} {'limit':>12}  result"]
+    for c in result.checks:
+        lines.append(f"{c.name:<52} {c.value:>12.5g} {c.comparison:>2} {c.limit:>12.5g}  "
+                     f"{'pass' if c.passed else 'FAIL'}")
+    lines.append("")
+    lines.append("paper comparison:")
+    for e in result.paper_comparison:
+        tag = {None: "not run", True: "yes", False: "NO"}[e["reappeared"]]
+        lines.append(f"  [{tag:>7}] {e['claim']}")
+        if e["observed"] and e["reappeared"] is not None:
+            lines.append(f"            {e['observed']}")
+    lines.append("")
+    n_ok = sum(c.passed for c in result.checks)
+    lines.append(f"verify: {'PASSED' if result.passed else 'FAILED'} ({n_ok}/{len(result.checks)} checks)")
+    return lines
+
+
+@click.command("verify")
+@click.argument("params_file", metavar="PARAMS.yaml", type=click.Path(dir_okay=False))
+@click.option("--scenario", "scenarios", multiple=True, type=click.Choice(SCENARIOS),
+              help="Run only these scenarios (repeatable; default: all).")
+@click.option("--report", "report_dir", type=click.Path(file_okay=False),
+              help="Write report.html, metrics.json and PNG plots into this directory.")
+@click.option("--json", "as_json", is_flag=True, help="Print the result as JSON on stdout.")
+@click.option("--monte-carlo", "monte_carlo", type=click.IntRange(min=0), default=0, show_default=True,
+              help="Monte Carlo samples in the robustness scenario (0: payload corners only).")
+@click.option("--jobs", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Worker processes for the simulations.")
+@click.option("--seed", type=int, default=0, show_default=True,
+              help="Seed of the Monte Carlo samples and the push positions.")
+@click.option("--time-scale", type=click.FloatRange(min=0.05, max=10.0), default=1.0, show_default=True,
+              help="Scale hold/contact/recovery durations (short runs for quick checks).")
+@click.option("--require", "require", multiple=True, metavar="KEY=VALUE",
+              help="Override a requirement (docs/verify.md keys), e.g. --require tip_error_m=0.001; "
+                   "VALUE 'null' disables the check.")
+@handle_errors
+def command(params_file, scenarios, report_dir, as_json, monte_carlo, jobs, seed, time_scale, require):
+    """Verify a parameter set: discrete closed-loop poles and margins, the paper's free-motion,
+    collision and human-push experiments and robustness in nonlinear simulation; pass/fail checks.
+
+    Exit code 0 when every check passes, 1 when any fails, 2 on bad input.
+    """
+    from fltune.design import load_params
+    from fltune.fileio import dump_json
+    from fltune.verify import run_verify
+
+    overrides = parse_requirements(require)
+    params = load_params(params_file)
+    bar = Progress(enabled=(not as_json) and sys.stderr.isatty())
+    result = run_verify(params, scenarios=list(scenarios) or None, monte_carlo=monte_carlo, jobs=jobs,
+                        seed=seed, report_dir=report_dir, progress=bar, time_scale=time_scale,
+                        requirements=overrides)
+    if as_json:
+        click.echo(dump_json(result.to_dict()), nl=False)
+    else:
+        for w in result.warnings:
+            echo_err(f"warning: {w}")
+        for line in summary_lines(result):
+            echo_err(line)
+        if report_dir:
+            echo_err(f"report: {report_dir}/report.html")
+    sys.exit(0 if result.passed else 1)

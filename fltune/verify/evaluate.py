@@ -1,0 +1,191 @@
+"""Scenario-level metrics: one :class:`~fltune.sim.SimResult` + its :class:`ScenarioSpec` meta -> dict.
+
+Thin assembly of the pure functions of :mod:`fltune.verify.metrics`; the definitions are documented
+there and in docs/verify.md. All values are plain floats (SI units named in the keys).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import metrics as M
+
+__all__ = ["free_motion_metrics", "collision_metrics", "human_push_metrics", "robustness_metrics",
+           "final_value", "SERIES_FIELDS", "series_of"]
+
+#: SimResult arrays kept for plots and the report.
+SERIES_FIELDS = ("t", "theta", "theta_dot", "theta_d", "tip_x", "tip_y", "tip_angle", "strain",
+                 "strain_true", "torque_cmd", "torque_applied", "contact_force", "external_force",
+                 "proxy_angle", "v_c")
+
+
+def series_of(res) -> dict[str, np.ndarray]:
+    """The report's time series of a SimResult (float arrays)."""
+    return {k: np.asarray(getattr(res, k), dtype=float) for k in SERIES_FIELDS if hasattr(res, k)}
+
+
+def final_value(t, y, window_s: float = 0.5, t_end: float | None = None) -> float:
+    """Mean of ``y`` over the last ``window_s`` before ``t_end`` (default: the end), same unit."""
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    te = float(t[-1]) if t_end is None else float(t_end)
+    m = M.window_mask(t, te - window_s, te)
+    return float(np.mean(y[m])) if m.any() else float(y[-1])
+
+
+def _finite(res) -> bool:
+    return bool(np.all(np.isfinite(res.theta)) and np.all(np.isfinite(res.strain_true)))
+
+
+def _proxy_speed(res) -> float:
+    pv = getattr(res, "signals", {}).get("proxy_velocity") if hasattr(res, "signals") else None
+    return M.max_abs(pv) if pv is not None else math.nan
+
+
+def free_motion_metrics(res, meta: dict, tip_band_m: float) -> dict:
+    """Fig. 4-5 metrics of one run.
+
+    Returns keys ``tip_error_max_m`` (max |tip ray error| over the settled windows of every hold),
+    ``tip_error_static_m`` (max over holds of |mean error| in the window), ``residual_vibration_strain``
+    (max over holds of :func:`~fltune.verify.metrics.residual_vibration` of the true strain in the window), ``max_joint_velocity_rad_s``,
+    ``max_proxy_velocity_rad_s`` (the controller's proxy, bounded by V in eq. 6),
+    ``velocity_limit_rad_s``, ``max_demanded_velocity_rad_s``, ``overshoot_rad`` (tip polar angle past
+    the commanded angle, max over steps), ``peak_torque_nm``, ``tip_settling_time_s`` (max over steps,
+    into ``tip_band_m``), ``steps`` (per-step figures), ``finite``.
+    """
+    t = res.t
+    err = M.tip_ray_error(res.tip_x, res.tip_y, res.theta_d)
+    r_tip = float(np.median(np.hypot(res.tip_x, res.tip_y)))
+    steps = []
+    for st in meta["steps"]:
+        w = M.window_mask(t, st["t_end_move_s"] + meta["settle_s"], st["t_end_hold_s"])
+        mv = M.window_mask(t, st["t_start_s"], st["t_end_hold_s"])
+        steps.append({
+            "to_rad": st["to_rad"],
+            "demanded_peak_rad_s": st["demanded_peak_rad_s"],
+            "tip_error_max_m": M.max_abs(err, w),
+            "tip_error_mean_m": float(np.mean(err[w])) if w.any() else math.nan,
+            "residual_vibration_strain": M.residual_vibration(t, res.strain_true, w),
+            "overshoot_rad": M.step_overshoot(res.tip_angle[mv], st["from_rad"], st["to_rad"]),
+            "max_joint_velocity_rad_s": M.max_abs(res.theta_dot, mv),
+            "tip_settling_time_s": M.settling_time(t[mv], err[mv], 0.0, tip_band_m, st["t_end_move_s"])
+            if mv.any() else math.nan,
+        })
+    return {
+        "tip_error_max_m": max(s["tip_error_max_m"] for s in steps),
+        "tip_error_static_m": max(abs(s["tip_error_mean_m"]) for s in steps),
+        "residual_vibration_strain": max(s["residual_vibration_strain"] for s in steps),
+        "max_joint_velocity_rad_s": M.max_abs(res.theta_dot),
+        "max_proxy_velocity_rad_s": _proxy_speed(res),
+        "velocity_limit_rad_s": float(meta["velocity_limit_rad_s"]),
+        "max_demanded_velocity_rad_s": float(max(meta["demanded_peak_speeds_rad_s"])),
+        "overshoot_rad": max(s["overshoot_rad"] for s in steps),
+        "peak_torque_nm": M.max_abs(res.torque_applied),
+        "tip_settling_time_s": max(s["tip_settling_time_s"] for s in steps),
+        "tip_radius_m": r_tip,
+        "steps": steps,
+        "finite": _finite(res),
+    }
+
+
+def collision_metrics(res, meta: dict, band_rad: float) -> dict:
+    """Fig. 6 metrics of one run.
+
+    ``peak_contact_force_n``, ``mean_contact_force_n`` (while in contact), ``contact_duration_s``,
+    ``impact_velocity_rad_s`` (|theta_dot| at first contact), ``max_approach_velocity_rad_s`` (before the
+    release), ``contact_strain_max`` (max |true strain| while the obstacle is there),
+    ``contact_strain_static`` (mean |true strain| over the last 1 s of contact),
+    ``joint_angle_reached_rad`` (mean theta over the last 1 s of contact), then after the release
+    (:func:`fltune.verify.metrics.recovery_metrics` against the joint's final value):
+    ``recovery_overshoot_rad``, ``max_recovery_velocity_rad_s``, ``recovery_oscillations``,
+    ``recovery_settling_time_s``, ``recovery_max_v_c_rad_s`` (max |v_c| after the release),
+    ``recovery_saturated_fraction`` (share of samples after the release with the VB torque at its
+    limit); ``max_joint_velocity_rad_s`` (whole run), ``peak_torque_nm``.
+    """
+    t = res.t
+    tr = float(meta["t_release_s"])
+    during = t < tr
+    cm = M.contact_metrics(t, res.contact_force, during)
+    late = M.window_mask(t, tr - 1.0, tr - 1e-9)
+    k_imp = int(np.searchsorted(t, cm["first_contact_s"])) if math.isfinite(cm["first_contact_s"]) else None
+    target = final_value(t, res.theta)
+    rec = M.recovery_metrics(t, res.theta, res.theta_dot, target, tr, band_rad)
+    after = t >= tr
+    sig = getattr(res, "signals", {}) or {}
+    sat = sig.get("saturated")
+    return {
+        "peak_contact_force_n": cm["peak_n"],
+        "mean_contact_force_n": cm["mean_n"],
+        "contact_duration_s": cm["duration_s"],
+        "first_contact_s": cm["first_contact_s"],
+        "impact_velocity_rad_s": float(abs(res.theta_dot[k_imp])) if k_imp is not None else math.nan,
+        "max_approach_velocity_rad_s": M.max_abs(res.theta_dot, during),
+        "max_proxy_velocity_rad_s": _proxy_speed(res),
+        "contact_strain_max": M.max_abs(res.strain_true, during & (res.contact_force > 0)),
+        "contact_strain_static": float(np.mean(np.abs(res.strain_true[late]))) if late.any() else math.nan,
+        "joint_angle_reached_rad": float(np.mean(res.theta[late])) if late.any() else math.nan,
+        "recovery_overshoot_rad": rec["overshoot_rad"],
+        "max_recovery_velocity_rad_s": rec["max_velocity_rad_s"],
+        "recovery_oscillations": rec["oscillations"],
+        "recovery_settling_time_s": rec["settling_time_s"],
+        "recovery_initial_error_rad": rec["initial_error_rad"],
+        "recovery_max_v_c_rad_s": M.max_abs(res.v_c, after),
+        "recovery_saturated_fraction": float(np.mean(np.asarray(sat, dtype=float)[after]))
+        if sat is not None and after.any() else math.nan,
+        "final_angle_rad": target,
+        "max_joint_velocity_rad_s": M.max_abs(res.theta_dot),
+        "peak_torque_nm": M.max_abs(res.torque_applied),
+        "torque_limit_nm": float(meta["torque_limit_nm"]),
+        "finite": _finite(res),
+    }
+
+
+def human_push_metrics(res, meta: dict, band_rad: float) -> dict:
+    """Fig. 7 metrics of one run.
+
+    Large push: ``max_displacement_rad`` (max |theta - theta_ref| from the push to the cyclic push),
+    recovery after its release against the joint's value just before the cyclic push:
+    ``recovery_overshoot_rad``, ``max_recovery_velocity_rad_s``, ``recovery_oscillations``,
+    ``recovery_settling_time_s``. ``small_push_displacement_rad`` (max over the two moderate pushes),
+    ``residual_vibration_strain`` (:func:`~fltune.verify.metrics.residual_vibration` of the true strain
+    from 1.5 s after the large push's release to the cyclic push, and from 1.5 s after the cyclic push
+    to the end, the larger), ``peak_push_force_n``, ``peak_torque_nm``.
+    """
+    t = res.t
+    lp = meta["large_push"]
+    t_cyc0, _ = meta["cyclic_t_s"]
+    th_ref = float(meta["theta_ref_rad"])
+    sel = t < t_cyc0
+    target = final_value(t, res.theta, 0.5, t_cyc0)
+    rec = M.recovery_metrics(t[sel], res.theta[sel], res.theta_dot[sel], target, lp["t_release_s"],
+                             band_rad)
+    big = M.window_mask(t, lp["t_on_s"], t_cyc0)
+    small = [M.max_abs(res.theta - th_ref, M.window_mask(t, a, b + 1.0)) for a, b in meta["small_pushes_t_s"]]
+    w1 = M.window_mask(t, *meta["vibration_window_s"])
+    w2 = M.window_mask(t, meta["cyclic_t_s"][1] + meta.get("settle_s", 1.5), float(t[-1]))
+    return {
+        "max_displacement_rad": M.max_abs(res.theta - th_ref, big),
+        "recovery_overshoot_rad": rec["overshoot_rad"],
+        "max_recovery_velocity_rad_s": rec["max_velocity_rad_s"],
+        "recovery_oscillations": rec["oscillations"],
+        "recovery_settling_time_s": rec["settling_time_s"],
+        "recovery_initial_error_rad": rec["initial_error_rad"],
+        "small_push_displacement_rad": max(small),
+        "residual_vibration_strain": max(M.residual_vibration(t, res.strain_true, w1),
+                                         M.residual_vibration(t, res.strain_true, w2)),
+        "peak_push_force_n": M.max_abs(res.external_force),
+        "max_joint_velocity_rad_s": M.max_abs(res.theta_dot),
+        "peak_torque_nm": M.max_abs(res.torque_applied),
+        "finite": _finite(res),
+    }
+
+
+def robustness_metrics(res, meta: dict, tip_band_m: float) -> dict:
+    """Per-sample robustness figures (the free-motion subset + ``finite``, ``final_error_rad``)."""
+    fm = free_motion_metrics(res, meta, tip_band_m)
+    out = {k: fm[k] for k in ("tip_error_max_m", "residual_vibration_strain", "max_joint_velocity_rad_s",
+                              "overshoot_rad", "peak_torque_nm", "finite")}
+    out["final_error_rad"] = float(abs(res.theta_d[-1] - res.theta[-1])) if fm["finite"] else math.inf
+    return out

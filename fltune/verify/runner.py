@@ -1,0 +1,366 @@
+"""``run_verify``: linear checks + the paper's scenarios + robustness -> checks, metrics, report.
+
+Every simulation is one picklable :class:`SimTask` run by the top-level :func:`execute_task`, in this
+process (``jobs=1``) or on ``jobs`` spawned worker processes (``concurrent.futures``); results are
+collected by task identity, so the outcome does not depend on the number of jobs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from fltune.errors import InputError
+
+from . import evaluate as E
+from .checks import Check, all_passed, check_max, check_true
+from .scenarios import SCENARIO_NAMES, Run, ScenarioSpec
+
+__all__ = ["VerifyResult", "SimTask", "execute_task", "run_verify", "VERIFY_SCHEMA"]
+
+VERIFY_SCHEMA = "fltune-verify/1"
+
+#: joint error at the end of a robustness run that counts as converged, rad
+FINAL_ERROR_LIMIT_RAD = 0.05
+
+
+@dataclass
+class SimTask:
+    """One simulation: a scenario spec, one controller run, an optional plant perturbation."""
+    scenario: str
+    run: Run
+    spec: ScenarioSpec
+    params: dict
+    perturbation: dict | None = None
+    keep_series: bool = True
+    tip_band_m: float = 0.002
+    band_rad: float = 0.0087
+
+
+@dataclass
+class VerifyResult:
+    """Outcome of :func:`run_verify`. ``to_dict()`` is the JSON contract of ``fltune verify --json``."""
+    passed: bool
+    checks: list[Check]
+    scenarios: dict[str, dict]
+    linear: dict
+    paper_comparison: list[dict]
+    requirements: Any
+    definitions: dict
+    settings: dict
+    warnings: list[str] = field(default_factory=list)
+    series: dict = field(default_factory=dict)       # (scenario, key) -> {name: array}; not serialised
+    params_meta: dict = field(default_factory=dict)
+    report_files: list = field(default_factory=list)
+
+    def to_dict(self) -> dict[str, Any]:
+        from fltune import __version__
+        return {
+            "schema": VERIFY_SCHEMA,
+            "fltune_version": __version__,
+            **self.params_meta,
+            "passed": bool(self.passed),
+            "checks": [c.to_dict() for c in self.checks],
+            "scenarios": self.scenarios,
+            "linear": self.linear,
+            "paper_comparison": self.paper_comparison,
+            "requirements": self.requirements.to_dict(),
+            "scenario_definitions": self.definitions,
+            "settings": self.settings,
+            "warnings": list(self.warnings),
+        }
+
+
+# ------------------------------------------------------------------------------------ worker side
+_CACHE: dict = {}
+
+
+def _base(params: dict):
+    """(model, controller params) of a PARAMS dict, cached per process by the params' identity."""
+    from fltune.fileio import canonical_hash
+    key = ("base", canonical_hash(params))     # content, not input_hash: an edited file is a new set
+    if key not in _CACHE:
+        from fltune.model import Model
+        from fltune.params import ControllerParams
+        model = Model.from_dict(params["model"], source="<params>.model")
+        _CACHE[key] = (model, ControllerParams.from_design_dict(params))
+    return _CACHE[key]
+
+
+def _model_for(params: dict, pert: dict | None):
+    model, cp = _base(params)
+    if pert is None:
+        return model, cp
+    key = ("pert", id(model), tuple(sorted((k, v) for k, v in pert.items())))
+    if key not in _CACHE:
+        from fltune.model import build_model
+        from .robustness import perturbed_robot
+        _CACHE[key] = build_model(perturbed_robot(model.robot, pert), n_modes=len(model.basis))
+        if len(_CACHE) > 64:  # bounded memory in long Monte Carlo runs
+            for k in [k for k in _CACHE if k[0] == "pert" and k != key][:32]:
+                del _CACHE[k]
+    return _CACHE[key], cp
+
+
+def execute_task(task: SimTask) -> dict[str, Any]:
+    """Run one simulation and compute its metrics (top level: picklable for worker processes)."""
+    import dataclasses
+
+    from fltune.control import make_controller
+    from fltune.sim import simulate
+
+    model, cp = _model_for(task.params, task.perturbation)
+    p = cp.replace(**dict(task.run.overrides)) if task.run.overrides else cp
+    ctrl = make_controller(task.run.controller, p)
+    scen = task.spec.scenario
+    if task.perturbation is not None:
+        scen = dataclasses.replace(scen, delay_samples=int(task.perturbation.get("delay_samples", 0)))
+    fallback = None
+    try:
+        res = simulate(model, ctrl, scen)
+    except (RuntimeError, NotImplementedError) as exc:  # fast path trouble: the reference loop is ground truth
+        fallback = f"{task.scenario}/{task.run.key}: fast simulation failed ({str(exc).splitlines()[0][:120]}); " \
+                   f"reference loop used"
+        ctrl = make_controller(task.run.controller, p)
+        res = simulate(model, ctrl, scen, method="reference")
+    meta = task.spec.meta
+    if task.scenario == "free_motion":
+        m = E.free_motion_metrics(res, meta, task.tip_band_m)
+    elif task.scenario == "collision":
+        m = E.collision_metrics(res, meta, task.band_rad)
+    elif task.scenario == "human_push":
+        m = E.human_push_metrics(res, meta, task.band_rad)
+    else:
+        m = E.robustness_metrics(res, meta, task.tip_band_m)
+        from .linear_checks import loop_analysis
+        la = loop_analysis(model, task.params, delay=bool(task.perturbation and
+                                                           task.perturbation.get("delay_samples")),
+                           margins=False)
+        m.update({"linear_stable": la["stable"], "linear_spectral_radius": la["spectral_radius"],
+                  "linear_min_damping_ratio": la["min_damping_ratio"],
+                  # relative to this sample's structural damping scale (the derived requirement scales)
+                  "linear_min_damping_ratio_normalised": la["min_damping_ratio"] /
+                  float((task.perturbation or {}).get("damping_factor", 1.0)),
+                  "linear_first_mode_damping_ratio": la["first_mode_damping_ratio"]})
+    lo, hi = model.robot.joint.range_rad
+    th = np.asarray(res.theta, dtype=float)
+    m["joint_range_exceeded_rad"] = float(max(0.0, np.nanmax(th) - hi, lo - np.nanmin(th)))
+    m["method"] = res.method
+    m["velocity_limit_rad_s"] = float(p.velocity_limit_rad_s)
+    m["torque_limit_nm"] = float(p.torque_limit_nm)
+    out = {"scenario": task.scenario, "key": task.run.key, "metrics": m, "perturbation": task.perturbation,
+           "warning": fallback}
+    if task.keep_series:
+        s = E.series_of(res)
+        for name in ("proxy_velocity",):
+            if name in res.signals:
+                s[name] = np.asarray(res.signals[name], dtype=float)
+        out["series"] = s
+    return out
+
+
+def _run_tasks(tasks: list[SimTask], jobs: int, progress: Callable | None) -> list[dict]:
+    n = len(tasks)
+    results: list[dict | None] = [None] * n
+    if jobs <= 1 or n <= 1:
+        for i, t in enumerate(tasks):
+            results[i] = execute_task(t)
+            if progress:
+                progress(1, f"{t.scenario}/{t.run.key}")
+        return results  # type: ignore[return-value]
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=int(jobs), mp_context=ctx) as ex:
+        futs = {ex.submit(execute_task, t): i for i, t in enumerate(tasks)}
+        for f in as_completed(futs):
+            i = futs[f]
+            results[i] = f.result()
+            if progress:
+                progress(1, f"{tasks[i].scenario}/{tasks[i].run.key}")
+    return results  # type: ignore[return-value]
+
+
+# ------------------------------------------------------------------------------------ main entry
+def _plain_meta(meta: dict) -> dict:
+    from fltune.fileio import to_plain
+    return to_plain(meta)
+
+
+def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1, seed: int = 0,
+               report_dir=None, progress: Callable | None = None, *, time_scale: float = 1.0,
+               linear: bool = True, requirements: dict | None = None) -> VerifyResult:
+    """Verify a parameter set: linear checks, the paper's scenarios, robustness.
+
+    Parameters
+    ----------
+    params : dict
+        The PARAMS content (``fltune design`` output; embeds the model and the robot).
+    scenarios : iterable of str, optional
+        Subset of ``free_motion``, ``collision``, ``human_push``, ``robustness`` (default: all).
+    monte_carlo : int
+        Number of Monte Carlo samples in ``robustness`` (0: payload corners only).
+    jobs : int
+        Worker processes for the simulations (1: in this process).
+    seed : int
+        Seed of the Monte Carlo samples and the human-push positions.
+    report_dir : path, optional
+        Write report.html, metrics.json and the PNG plots there.
+    progress : callable, optional
+        ``progress(total=...)`` is called once with the number of steps, then ``progress(1, label)``
+        after each step (a simple adapter to a progress bar).
+    time_scale : float
+        Multiplies hold, contact and recovery durations (tests use < 1 for short horizons).
+    linear : bool
+        Run the linear checks (default True).
+    requirements : dict, optional
+        Requirement values applied over the robot file's ``requirements`` section.
+
+    Returns
+    -------
+    VerifyResult
+    """
+    from .linear_checks import linear_checks, payload_masses
+    from .paper import paper_comparison
+    from .requirements import resolve_requirements
+    from .robustness import aggregate, corner_perturbations, robustness_checks, sample_perturbation
+    from . import scenarios as S
+
+    names = list(SCENARIO_NAMES) if scenarios is None else list(dict.fromkeys(scenarios))
+    for nm in names:
+        if nm not in SCENARIO_NAMES:
+            raise InputError(f"unknown scenario {nm!r}; expected one of {', '.join(SCENARIO_NAMES)}",
+                             field="--scenario")
+    if int(monte_carlo) < 0 or int(jobs) < 1:
+        raise InputError(f"need monte_carlo >= 0 and jobs >= 1, got {monte_carlo}, {jobs}", field="--monte-carlo")
+    if not (isinstance(params, dict) and "model" in params and "vbpsmc" in params):
+        raise InputError("not a parameter set (needs 'model' and 'vbpsmc'; run fltune design)",
+                         source="<params>")
+    model, cp = _base(params)
+    robot = model.robot
+    V = float(cp.velocity_limit_rad_s)
+    req = resolve_requirements(robot, model, velocity_limit_rad_s=V, overrides=requirements)
+    warnings = list(req.warnings) + [f"design: {w}" for w in params.get("warnings", [])]
+    from .requirements import REQUIREMENT_KEYS
+
+    def value_or_default(key, fallback):
+        v = req[key]
+        return float(v) if v is not None else float(REQUIREMENT_KEYS[key][0] or fallback)
+    tip_band = value_or_default("tip_error_m", 0.002)
+    band = 0.5 * value_or_default("recovery_overshoot_rad", math.radians(1.0))
+    ts = float(time_scale)
+
+    specs: dict[str, ScenarioSpec] = {}
+    if "free_motion" in names:
+        specs["free_motion"] = S.free_motion_spec(robot, params, hold_s=2.5 * ts, settle_s=1.5 * ts)
+    if "collision" in names:
+        F_c = min(value_or_default("collision_torque_limit_nm", 2.0), float(cp.torque_limit_nm))
+        v_hi = req["collision_high_velocity_rad_s"]
+        specs["collision"] = S.collision_spec(robot, params, torque_limit_nm=F_c,
+                                              high_velocity_rad_s=float(v_hi) if v_hi is not None else V * 5 / 3,
+                                              contact_s=3.0 * ts, recovery_s=3.5 * ts)
+    if "human_push" in names:
+        specs["human_push"] = S.human_push_spec(robot, params, model.rigid.inertia_kg_m2, seed=seed,
+                                                recovery_s=5.0 * ts, settle_s=1.5 * ts)
+    tasks: list[SimTask] = []
+    for nm, spec in specs.items():
+        for run in spec.runs:
+            tasks.append(SimTask(nm, run, spec, params, None, True, tip_band, band))
+    perts: list[dict] = []
+    if "robustness" in names:
+        rspec = S.robustness_motion_spec(robot, params, hold_s=2.0 * ts, settle_s=1.2 * ts)
+        specs["robustness"] = rspec
+        perts = corner_perturbations(robot) + [sample_perturbation(robot, seed, i)
+                                               for i in range(int(monte_carlo))]
+        for pt in perts:
+            tasks.append(SimTask("robustness", rspec.runs[0], rspec, params, pt, False, tip_band, band))
+
+    n_lin = 1 if linear else 0
+    if progress:
+        progress(total=len(tasks) + n_lin)
+    checks: list[Check] = []
+    lin_info: dict = {}
+    if linear:
+        models = [model] + [_model_for(params, {"payload_mass_kg": m, "youngs_factor": 1.0, "damping_factor": 1.0,
+                                                "friction_factor": 1.0, "delay_samples": 0})[0]
+                            for m in payload_masses(robot)[1:]]
+        lin_info, lin_checks = linear_checks(models, params, req)
+        checks += lin_checks
+        if progress:
+            progress(1, "linear")
+
+    results = _run_tasks(tasks, int(jobs), progress)
+
+    scen_out: dict[str, dict] = {}
+    series: dict = {}
+    samples: list[dict] = []
+    for r in results:
+        if r.get("warning") and r["warning"] not in warnings:
+            warnings.append(r["warning"])
+        if r["scenario"] == "robustness":
+            samples.append({"perturbation": r["perturbation"], "metrics": r["metrics"]})
+            continue
+        scen_out.setdefault(r["scenario"], {})[r["key"]] = r["metrics"]
+        ex = r["metrics"].get("joint_range_exceeded_rad", 0.0)
+        if ex > 0:
+            warnings.append(f"{r['scenario']}/{r['key']}: the joint left joint.range by "
+                            f"{math.degrees(ex):.1f} deg (the simulator has no end stops; a real arm would hit them)")
+        series[(r["scenario"], r["key"])] = r.get("series", {})
+
+    vtol = req["velocity_tolerance"]
+    vlim = V * (1.0 + vtol) if vtol is not None else math.inf
+    fl = "fl-vb-psmc"
+
+    def add_max(name, value, key_or_limit, unit, detail):
+        limit = req[key_or_limit] if isinstance(key_or_limit, str) else key_or_limit
+        if limit is not None and math.isfinite(limit):
+            checks.append(check_max(name, value, limit, unit, detail))
+    if "free_motion" in scen_out:
+        m = scen_out["free_motion"][fl]
+        add_max(f"free_motion.{fl}.tip_error_max_m", m["tip_error_max_m"], "tip_error_m", "m",
+                "max tip distance from the commanded ray after settling, every hold")
+        add_max(f"free_motion.{fl}.max_joint_velocity_rad_s", m["max_joint_velocity_rad_s"], vlim, "rad/s",
+                f"V = {V:g} rad/s (1 + velocity_tolerance)")
+        add_max(f"free_motion.{fl}.residual_vibration_strain", m["residual_vibration_strain"],
+                "residual_vibration_strain", "1", "strain half peak-to-peak after settling (detrended)")
+        checks.append(check_true(f"free_motion.{fl}.finite", m["finite"], "simulation stayed finite"))
+    if "collision" in scen_out:
+        m = scen_out["collision"][fl]
+        add_max(f"collision.{fl}.max_joint_velocity_rad_s", m["max_joint_velocity_rad_s"], vlim, "rad/s",
+                "approach and recovery")
+        add_max(f"collision.{fl}.recovery_overshoot_rad", m["recovery_overshoot_rad"], "recovery_overshoot_rad",
+                "rad", "past the final angle after the release")
+        add_max(f"collision.{fl}.peak_contact_force_n", m["peak_contact_force_n"], "max_contact_force_n", "N",
+                "load cell at the tip")
+    if "human_push" in scen_out:
+        m = scen_out["human_push"][fl]
+        add_max(f"human_push.{fl}.recovery_overshoot_rad", m["recovery_overshoot_rad"], "recovery_overshoot_rad",
+                "rad", "after the large push")
+        add_max(f"human_push.{fl}.max_recovery_velocity_rad_s", m["max_recovery_velocity_rad_s"], vlim, "rad/s",
+                "from the turning point after the large push")
+        add_max(f"human_push.{fl}.residual_vibration_strain", m["residual_vibration_strain"],
+                "residual_vibration_strain", "1", "after the large and the cyclic push (detrended)")
+    if "robustness" in names:
+        worst = aggregate(samples)
+        scen_out["robustness"] = {"n_samples": len(samples), "monte_carlo": int(monte_carlo), "seed": int(seed),
+                                  "worst": worst, "samples": samples}
+        checks += robustness_checks(worst, req, V, FINAL_ERROR_LIMIT_RAD,
+                                    damping_normalised=req.sources["min_damping_ratio"] == "derived")
+
+    comparison = paper_comparison(scen_out, req, V)
+    definitions = {nm: {"duration_s": float(sp.scenario.duration_s),
+                        "controllers": {r.controller if r.key == r.controller else r.key: dict(r.overrides)
+                                        for r in sp.runs},
+                        **_plain_meta(sp.meta)} for nm, sp in specs.items()}
+    settings = {"scenarios": names, "monte_carlo": int(monte_carlo), "jobs": int(jobs), "seed": int(seed),
+                "time_scale": ts}
+    params_meta = {"params_input_hash": params.get("input_hash"), "name": params.get("name")}
+    result = VerifyResult(all_passed(checks), checks, scen_out, lin_info, comparison, req, definitions,
+                          settings, warnings, series, params_meta)
+    if report_dir is not None:
+        from .report import write_report
+        result.report_files = write_report(result, report_dir)
+    return result
