@@ -1,0 +1,81 @@
+"""``fltune export``: design parameters -> runtime YAML/JSON, ROS 2 parameters, C header + runtime."""
+
+from __future__ import annotations
+
+import click
+
+from fltune.cli.common import echo_err, handle_errors
+
+_DEFAULT_NAMES = {"yaml": "fltune_params.yaml", "json": "fltune_params.json",
+                  "ros2": "fltune_params_ros2.yaml", "c": "fltune_c"}
+_VARIANTS = ("fl-vb-psmc", "vb-psmc-no-deflection", "vb-psmc", "psmc", "pd-sat", "pid")
+
+
+def _load_params(path: str) -> dict:
+    try:
+        from fltune.design import load_params
+        return load_params(path)
+    except (ImportError, NotImplementedError):
+        from fltune.fileio import read_yaml
+        return read_yaml(path)
+
+
+@click.command("export")
+@click.argument("params_file", metavar="PARAMS.yaml", type=click.Path(dir_okay=False))
+@click.option("--format", "fmt", type=click.Choice(["yaml", "json", "ros2", "c"]), default="yaml",
+              show_default=True, help="Output format (c: a directory with header, params and runtime).")
+@click.option("-o", "--output", "output", type=click.Path(), default=None,
+              help="Output file (directory for --format c). Default: stdout for yaml/json/ros2, "
+                   "./fltune_c for c.")
+@click.option("--precision", type=click.Choice(["float", "double"]), default="float", show_default=True,
+              help="Default fltune_real of the C header (override with -DFLTUNE_REAL_DOUBLE/FLOAT).")
+@click.option("--controller", type=click.Choice(_VARIANTS), default="fl-vb-psmc", show_default=True,
+              help="Controller variant to export (ablation baselines share the gains).")
+@click.option("--node", default="fltune_controller", show_default=True, help="ROS 2 node name.")
+@click.option("--test-vectors", "vectors", type=click.Path(dir_okay=False), default=None,
+              help="Also write a CSV of a closed-loop run: every controller input and output "
+                   "from the Python reference.")
+@click.option("--duration", type=float, default=60.0, show_default=True,
+              help="Duration of the test-vector run, s.")
+@click.option("--plant", type=click.Choice(["auto", "sim", "rigid"]), default="auto", show_default=True,
+              help="Plant of the test-vector run: fltune.sim on the embedded model, or a rigid joint.")
+@handle_errors
+def command(params_file, fmt, output, precision, controller, node, vectors, duration, plant):
+    """Export PARAMS.yaml for a runtime: flat YAML/JSON (fltune_params: 1), ROS 2 parameters, or C
+    (fltune_params.h/.c + the reference runtime fltune_controller.h/.c).
+
+    Same input, same bytes: no timestamps. See docs/firmware-integration.md.
+    """
+    from pathlib import Path
+
+    from fltune.export import render_exports
+    from fltune.fileio import atomic_write_text
+
+    params = _load_params(params_file)
+    texts = render_exports(params, (fmt,), precision, controller=controller, node=node,
+                           source=str(params_file))
+    vec_text = None
+    if vectors is not None:
+        from fltune.export.vectors import make_test_vectors, render_csv
+        vs = make_test_vectors(params, controller=controller, duration_s=duration, plant=plant,
+                               source=str(params_file))
+        vec_text = render_csv(vs)
+    if fmt == "c":
+        out_dir = Path(output or _DEFAULT_NAMES["c"])
+        if out_dir.exists() and not out_dir.is_dir():
+            from fltune.errors import InputError
+            raise InputError(f"must be a directory for --format c, got a file {str(out_dir)!r}",
+                             field="--output")
+        for rel, text in texts.items():
+            atomic_write_text(out_dir / Path(rel).name, text)
+            echo_err(f"wrote {out_dir / Path(rel).name}")
+    else:
+        (text,) = texts.values()
+        if output is None:
+            click.echo(text, nl=False)
+        else:
+            atomic_write_text(output, text)
+            echo_err(f"wrote {output}")
+    if vec_text is not None:
+        atomic_write_text(vectors, vec_text)
+        echo_err(f"wrote {vectors} ({vs.n} samples; plant: {vs.plant})")

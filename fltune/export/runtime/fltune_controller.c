@@ -1,0 +1,437 @@
+/*
+ * fltune_controller.c -- fltune C reference runtime (see fltune_controller.h).
+ *
+ * Mirrors the Python reference fltune.control (VBPSMC, PDSat) expression by expression, in the
+ * same evaluation order and grouping, so that the double build reproduces it to rounding: bit for
+ * bit on the same libm, except the uniform deflection table, interpolated with increments
+ * precomputed in fltune_init (1 ulp on theta~_d). `fltune export --test-vectors` checks it.
+ * One sample (backward Euler, massless proxy, T sample period, F torque limit, V velocity bound,
+ * H time constant):
+ *
+ *   0a  v_c   = K_s * BP(eps(k))                 band-pass first (DF2T biquads)     (eq. 32)
+ *   0b  thd   = theta_d(k) + theta_e(theta_d(k)) deflection compensation             (eq. 15)
+ *   1   Psi   = thd - thp + H * ((thd - thd_prev) / T + v_c)                       (eqs. 7, 17)
+ *   2   w     = clamp(Psi / (H + T), -V, V)                                        (eqs. 6, 16)
+ *   3   e*    = thp + T * w - theta(k)
+ *   4   tau*  = Kp*e* + Ki*(a + T*e*) + Kd*(e* - e_prev)/T                          (eqs. 8-10)
+ *   5   tau_vb = clamp(tau*, -F, F)                                                  (eqs. 5, 11)
+ *   6   e     = e*, or if saturated (tau_vb - Ki*a + (Kd/T)*e_prev) / (Kp + Ki*T + Kd/T)
+ *   7   a += T*e ;  thp = theta(k) + e ;  e_prev = e ;  thd_prev = thd
+ *   8   tau   = clamp(tau_vb + c_gc*cos(theta(k)), -tau_max, tau_max)
+ *
+ * The set-valued sgn of the sliding mode is solved exactly by the clamp of step 5 (Kikuuwe et al.,
+ * IEEE T-RO 2010): no boundary layer, no chattering.
+ *
+ * Lean step (~200 instructions in float on x86-64 -O2 including cosf, see
+ * tests/benchmarks/bench_export_c.py): constant combinations precomputed in fltune_init; the libm
+ * call comes last so that little is live across it; inputs that are finite and below
+ * FLTUNE_FAST_BOUND take a fast path without the overflow tests that cannot fire there (the
+ * parameter ranges that guarantee this are validated by `fltune export`); anything else takes the
+ * slow path with every test of the Python reference. Both give the same numbers.
+ */
+#include "fltune_controller.h"
+
+#include <math.h>
+
+#ifdef __FAST_MATH__
+#error "fltune_controller.c must not be compiled with -ffast-math: it removes the NaN/inf fault checks"
+#endif
+
+#ifdef FLTUNE_REAL_DOUBLE
+#define FLTUNE_COS(x) cos(x)
+#else
+#define FLTUNE_COS(x) cosf(x)
+#endif
+#define FLTUNE_NAN ((fltune_real)NAN)
+#if defined(__GNUC__)
+#define FLTUNE_ALWAYS_INLINE __inline__ __attribute__((always_inline))
+#else
+#define FLTUNE_ALWAYS_INLINE
+#endif
+#define FLTUNE_ZERO ((fltune_real)0)
+/* inputs up to this magnitude (rad, m/m) take the fast path, larger or non-finite ones the checked
+ * slow path; results are identical, only the number of tests differs */
+#define FLTUNE_FAST_BOUND ((fltune_real)1.0e6)
+#define FLTUNE_FAULT_SLOW 0x100u /* internal: slow path, never reported */
+#ifdef FLTUNE_REAL_DOUBLE
+#define FLTUNE_ABS(x) fabs(x)
+#else
+#define FLTUNE_ABS(x) fabsf(x)
+#endif
+
+void fltune_init(fltune_controller *c, const fltune_params *p)
+{
+    const fltune_real T = p->sample_period_s;
+    c->p = p;
+    c->T = T;
+    c->HT = p->time_constant_s + T;
+    c->kd_T = p->kd_nm_s_per_rad / T;
+    c->den = p->kp_nm_per_rad + p->ki_nm_per_rad_s * T + p->kd_nm_s_per_rad / T;
+    c->tab_inv_dx = FLTUNE_ZERO;
+    c->tab_umax = (fltune_real)(p->deflection_table_len - 1);
+    c->tab_ylast = p->deflection_table_offset_rad[p->deflection_table_len > 0 ? p->deflection_table_len - 1 : 0];
+    if (p->deflection_table_len > 1) {
+        int i;
+        c->tab_inv_dx = (fltune_real)(p->deflection_table_len - 1) /
+                        (p->deflection_table_theta_rad[p->deflection_table_len - 1] -
+                         p->deflection_table_theta_rad[0]);
+        for (i = 0; i + 1 < p->deflection_table_len; ++i) {
+            c->tab_dy[i] = p->deflection_table_offset_rad[i + 1] - p->deflection_table_offset_rad[i];
+        }
+    }
+    c->use_filter = p->strain_gain != FLTUNE_ZERO;
+    c->fault_count = 0u;
+    c->fault = 0u;
+    fltune_reset(c, FLTUNE_ZERO);
+}
+
+void fltune_reset(fltune_controller *c, fltune_real theta)
+{
+    int i;
+    const unsigned fault = 0u;
+    if (!isfinite(theta)) {
+        /* Python raises; here the state stays as it was and the caller sees the flag */
+        c->fault |= FLTUNE_FAULT_RESET;
+        c->s_fault_now = FLTUNE_FAULT_RESET;
+        return;
+    }
+    for (i = 0; i < FLTUNE_N_SOS; ++i) {
+        c->z[i][0] = FLTUNE_ZERO;
+        c->z[i][1] = FLTUNE_ZERO;
+    }
+    c->theta_p = theta;
+    c->e = FLTUNE_ZERO;
+    c->a = FLTUNE_ZERO;
+    c->thd = theta;
+    c->theta = theta;
+    c->first = 1;
+    c->fast_ok = 1;
+    c->fault = fault;
+    c->s_thp_prev = theta;
+    c->s_w = FLTUNE_ZERO;
+    c->s_v_c = FLTUNE_ZERO;
+    c->s_tau_star = FLTUNE_ZERO;
+    c->s_fault_now = fault;
+}
+
+/* theta_e(theta_d): linear interpolation of the design table, end values held outside it.
+ * Uniform grid: index arithmetic. Otherwise: binary search for xs[i] <= x < xs[i+1] (bisect_right)
+ * and Python's formula. */
+static fltune_real table_offset(const fltune_controller *c, fltune_real x)
+{
+    const fltune_params *p = c->p;
+    const fltune_real *xs = p->deflection_table_theta_rad;
+    const fltune_real *ys = p->deflection_table_offset_rad;
+    int i;
+    if (p->deflection_table_uniform) {
+        /* uniform grid: u = (x - x_0)/step, interval floor(u), increments precomputed (fltune_init).
+         * x <= x_0 exactly when u <= 0; the upper end is decided on u (continuous there). */
+        const fltune_real u = (x - xs[0]) * c->tab_inv_dx;
+        if (u <= FLTUNE_ZERO) {
+            return ys[0];
+        }
+        if (u >= c->tab_umax) {
+            return c->tab_ylast;
+        }
+        i = (int)u;
+        return ys[i] + (u - (fltune_real)i) * c->tab_dy[i];
+    } else {
+        const int n = p->deflection_table_len;
+        int lo = 0, hi = n - 1; /* invariant xs[lo] <= x < xs[hi] */
+        if (x <= xs[0]) {
+            return ys[0];
+        }
+        if (x >= xs[n - 1]) {
+            return ys[n - 1];
+        }
+        while (hi - lo > 1) {
+            const int mid = lo + (hi - lo) / 2;
+            if (xs[mid] <= x) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        i = lo;
+    }
+    return ys[i] + (x - xs[i]) * (ys[i + 1] - ys[i]) / (xs[i + 1] - xs[i]);
+}
+
+static void restore_filter(fltune_controller *c, fltune_real zo[][2])
+{
+    int i;
+    for (i = 0; i < FLTUNE_N_SOS; ++i) {
+        c->z[i][0] = zo[i][0];
+        c->z[i][1] = zo[i][1];
+    }
+}
+
+/* THETA / NUMERIC fault: state frozen, gravity compensation at the last valid angle, clamped. */
+static fltune_real hold(fltune_controller *c, unsigned now)
+{
+    const fltune_real tmax = c->p->actuator_peak_torque_nm;
+    const fltune_real tgc = c->p->gravity_compensation_nm * FLTUNE_COS(c->theta);
+    const fltune_real tau = tgc > tmax ? tmax : (tgc < -tmax ? -tmax : tgc);
+    c->fault |= now;
+    c->fault_count += 1u;
+    c->s_thp_prev = c->theta_p; /* proxy velocity 0 */
+    c->s_w = FLTUNE_ZERO;
+    c->s_v_c = FLTUNE_ZERO;
+    c->s_tau_star = FLTUNE_ZERO;
+    c->s_fault_now = now;
+    return tau;
+}
+
+static fltune_real step_pd_sat(fltune_controller *c, fltune_real theta_d, fltune_real theta,
+                               fltune_real cos_theta, unsigned now)
+{
+    const fltune_params *p = c->p;
+    const fltune_real T = c->T;
+    const fltune_real F = p->torque_limit_nm;
+    const fltune_real tmax = p->actuator_peak_torque_nm;
+    const fltune_real thd = (now & FLTUNE_FAULT_REFERENCE) ? (c->first ? c->theta : c->thd) : theta_d;
+    const fltune_real err = thd - theta;
+    const fltune_real err_prev = c->first ? (thd - c->theta) : c->e;
+    const fltune_real tau_star = p->kp_nm_per_rad * err + p->kd_nm_s_per_rad * (err - err_prev) / T;
+    const fltune_real tau_pd = tau_star > F ? F : (tau_star < -F ? -F : tau_star);
+    const fltune_real tgc = p->gravity_compensation_nm * cos_theta;
+    const fltune_real tau_u = tau_pd + tgc;
+    const fltune_real tau = tau_u > tmax ? tmax : (tau_u < -tmax ? -tmax : tau_u);
+    c->e = err;
+    c->thd = thd;
+    c->theta = theta;
+    c->first = 0;
+    c->fault |= now;
+    if (now != 0u) {
+        c->fault_count += 1u;
+    }
+    c->s_v_c = FLTUNE_ZERO;
+    c->s_tau_star = tau_star;
+    c->s_fault_now = now;
+    return tau;
+}
+
+/* The (FL-)VB-PSMC sample. `now` holds the fault bits of the inputs (0 on the fast path, where the
+ * compiler drops every fault branch after inlining). */
+static FLTUNE_ALWAYS_INLINE fltune_real step_psmc(fltune_controller *c, fltune_real theta_d,
+                                                  fltune_real theta, fltune_real strain,
+                                                  unsigned now)
+{
+    const fltune_params *p = c->p;
+    const fltune_real T = c->T;
+    const fltune_real a = c->a;
+    const fltune_real V = p->velocity_limit_rad_s;
+    const fltune_real F = p->torque_limit_nm;
+    fltune_real zo[FLTUNE_N_SOS][2] = {{0}}; /* old filter state, restored if not committed */
+    fltune_real v_c = FLTUNE_ZERO;
+    fltune_real thd, thp, e_prev, thd_prev, psi, w, e_star, tau_star, tau_vb, e, a_new, thp_new;
+    fltune_real tau_u, tmax;
+    int filtered = 0;
+    int i;
+
+    /* 0a. strain feedback: filter first; the new filter state is committed with the step */
+    if (c->use_filter && !(now & FLTUNE_FAULT_STRAIN)) {
+        fltune_real x = strain;
+        for (i = 0; i < FLTUNE_N_SOS; ++i) {
+            const fltune_real *s = p->sos_cmsis[i]; /* {b0, b1, b2, -a1, -a2} */
+            const fltune_real y = s[0] * x + c->z[i][0];
+            zo[i][0] = c->z[i][0];
+            zo[i][1] = c->z[i][1];
+            c->z[i][0] = s[1] * x + s[3] * y + c->z[i][1];
+            c->z[i][1] = s[2] * x + s[4] * y;
+            x = y;
+        }
+        v_c = p->strain_gain * x;
+        filtered = 1;
+        /* fast path: |strain| <= FLTUNE_FAST_BOUND, filter states sane (fast_ok), |K_s| <= 1e6 and a
+         * stable filter cannot overflow, so the test folds away there */
+        if (now != 0u && !(v_c - v_c == FLTUNE_ZERO)) { /* not finite: x - x is 0 only if finite */
+            now |= FLTUNE_FAULT_STRAIN;
+            v_c = FLTUNE_ZERO;
+            restore_filter(c, zo);
+            filtered = 0;
+        }
+    }
+    /* 0b. deflection-compensated reference (eq. 15); a bad reference holds the last valid one */
+    if (now & FLTUNE_FAULT_REFERENCE) {
+        thd = c->first ? c->theta_p : c->thd;
+    } else {
+        if (p->deflection_mode == FLTUNE_DEFLECTION_TABLE) {
+            thd = theta_d + table_offset(c, theta_d);
+        } else if (p->deflection_mode == FLTUNE_DEFLECTION_FIRST_ORDER) {
+            thd = theta_d + p->deflection_coefficient_rad * FLTUNE_COS(theta_d);
+        } else {
+            thd = theta_d;
+        }
+        /* on the fast path |theta_d| <= FLTUNE_FAST_BOUND and the offsets are validated finite
+         * (|theta_e| <= pi), so thd is finite and the test folds away */
+        if (now != 0u && !(thd - thd == FLTUNE_ZERO)) { /* not finite */
+            now |= FLTUNE_FAULT_REFERENCE;
+            thd = c->first ? c->theta_p : c->thd;
+        }
+    }
+    thp = c->theta_p;
+    e_prev = c->e;
+    if (c->first) {
+        thd_prev = thd; /* no desired-velocity kick after a reset */
+        if (p->proxy_start_reference) {
+            thp = thd;
+            e_prev = thd - c->theta;
+        }
+    } else {
+        thd_prev = c->thd;
+    }
+    /* 1-2. proxy velocity on the velocity-bounded sliding manifold */
+    psi = thd - thp + p->time_constant_s * ((thd - thd_prev) / T + v_c);
+    w = psi / c->HT;
+    if (w > V) {
+        w = V;
+    } else if (w < -V) {
+        w = -V;
+    }
+    /* 3-4. candidate coupling error and PID coupling torque */
+    e_star = thp + T * w - theta;
+    tau_star = p->kp_nm_per_rad * e_star + p->ki_nm_per_rad_s * (a + T * e_star) +
+               p->kd_nm_s_per_rad * (e_star - e_prev) / T;
+    /* 5-6. torque limit F; on saturation pull the proxy back so the coupling torque is +-F */
+    if (tau_star > F) {
+        tau_vb = F;
+        e = (tau_vb - p->ki_nm_per_rad_s * a + c->kd_T * e_prev) / c->den;
+    } else if (tau_star < -F) {
+        tau_vb = -F;
+        e = (tau_vb - p->ki_nm_per_rad_s * a + c->kd_T * e_prev) / c->den;
+    } else {
+        tau_vb = tau_star;
+        e = e_star;
+    }
+    /* 7. new state */
+    a_new = a + T * e;
+    thp_new = theta + e;
+    {
+        /* Python tests a_new + thp_new + tau_u + psi + tau_star; tau_u = tau_vb + tau_gc with
+         * |tau_gc| <= |c_g| finite, so testing tau_vb decides the same except within |c_g| of the
+         * overflow threshold, and lets the libm call below come last */
+        const fltune_real sum = a_new + thp_new + tau_vb + psi + tau_star;
+        if (!(sum - sum == FLTUNE_ZERO)) { /* the new state would not be finite */
+            if (filtered) {
+                restore_filter(c, zo);
+            }
+            return hold(c, (now & ~FLTUNE_FAULT_SLOW) | FLTUNE_FAULT_NUMERIC);
+        }
+    }
+    /* commit (the filter state is already updated) */
+    c->theta_p = thp_new;
+    c->e = e;
+    c->a = a_new;
+    c->thd = thd;
+    c->theta = theta;
+    c->first = 0;
+    now &= ~FLTUNE_FAULT_SLOW;
+    if (now != 0u) {
+        c->fault |= now;
+        c->fault_count += 1u;
+    }
+    c->s_thp_prev = thp;
+    c->s_w = w;
+    c->s_v_c = v_c;
+    c->s_tau_star = tau_star;
+    c->s_fault_now = now;
+    /* 8. rigid gravity compensation on the measured angle, actuator clamp */
+    tau_u = tau_vb + p->gravity_compensation_nm * FLTUNE_COS(theta);
+    tmax = c->p->actuator_peak_torque_nm;
+    return tau_u > tmax ? tmax : (tau_u < -tmax ? -tmax : tau_u);
+}
+
+/* Slow path: an input is non-finite or huge. Same algorithm with every check of the Python
+ * reference; huge finite inputs that are otherwise valid come here with now = 0 and the fault bit
+ * FLTUNE_FAULT_SLOW (internal, stripped) forcing the full checks. */
+static fltune_real step_faulted(fltune_controller *c, fltune_real theta_d, fltune_real theta,
+                                fltune_real strain)
+{
+    const unsigned now = (isfinite(theta) ? 0u : FLTUNE_FAULT_THETA) |
+                         (isfinite(strain) ? 0u : FLTUNE_FAULT_STRAIN) |
+                         (isfinite(theta_d) ? 0u : FLTUNE_FAULT_REFERENCE);
+    if (now & FLTUNE_FAULT_THETA) {
+        return hold(c, now);
+    }
+    if (c->p->law == FLTUNE_LAW_PD_SAT) {
+        return step_pd_sat(c, theta_d, theta, FLTUNE_COS(theta), now);
+    }
+    {
+        const fltune_real tau = step_psmc(c, theta_d, theta, strain, now | FLTUNE_FAULT_SLOW);
+        int i, ok = 1;
+        for (i = 0; i < FLTUNE_N_SOS; ++i) {
+            ok &= FLTUNE_ABS(c->z[i][0]) <= FLTUNE_FAST_BOUND && FLTUNE_ABS(c->z[i][1]) <= FLTUNE_FAST_BOUND;
+        }
+        c->fast_ok = ok;
+        return tau;
+    }
+}
+
+fltune_real fltune_step(fltune_controller *c, fltune_real theta_d, fltune_real theta,
+                        fltune_real strain)
+{
+    /* fast path: every input finite and of sane size (a NaN or inf makes the sum NaN/inf, which
+     * fails the comparison), filter states sane */
+    if (!(FLTUNE_ABS(theta_d) + FLTUNE_ABS(theta) + FLTUNE_ABS(strain) <= FLTUNE_FAST_BOUND &&
+          c->fast_ok)) {
+        return step_faulted(c, theta_d, theta, strain);
+    }
+    if (c->p->law == FLTUNE_LAW_PD_SAT) {
+        return step_pd_sat(c, theta_d, theta, FLTUNE_COS(theta), 0u);
+    }
+    return step_psmc(c, theta_d, theta, strain, 0u);
+}
+
+#define FLTUNE_IS_PD(c) ((c)->p->law == FLTUNE_LAW_PD_SAT)
+
+fltune_real fltune_proxy_angle(const fltune_controller *c)
+{
+    return FLTUNE_IS_PD(c) ? FLTUNE_NAN : c->theta_p;
+}
+fltune_real fltune_proxy_velocity(const fltune_controller *c)
+{
+    return FLTUNE_IS_PD(c) ? FLTUNE_NAN : (c->theta_p - c->s_thp_prev) / c->T;
+}
+fltune_real fltune_sliding_velocity(const fltune_controller *c)
+{
+    return FLTUNE_IS_PD(c) ? FLTUNE_NAN : c->s_w;
+}
+fltune_real fltune_coupling_error(const fltune_controller *c)
+{
+    return FLTUNE_IS_PD(c) ? FLTUNE_NAN : c->e;
+}
+fltune_real fltune_integral(const fltune_controller *c)
+{
+    return FLTUNE_IS_PD(c) ? FLTUNE_NAN : c->a;
+}
+fltune_real fltune_v_c(const fltune_controller *c) { return c->s_v_c; }
+fltune_real fltune_theta_d_compensated(const fltune_controller *c)
+{
+    return c->first ? FLTUNE_NAN : c->thd;
+}
+fltune_real fltune_torque_star(const fltune_controller *c) { return c->s_tau_star; }
+fltune_real fltune_torque_vb(const fltune_controller *c)
+{
+    const fltune_real F = c->p->torque_limit_nm;
+    const fltune_real t = c->s_tau_star;
+    return t > F ? F : (t < -F ? -F : t);
+}
+fltune_real fltune_torque_gc(const fltune_controller *c)
+{
+    return c->p->gravity_compensation_nm * FLTUNE_COS(c->theta);
+}
+fltune_real fltune_torque_unclamped(const fltune_controller *c)
+{
+    return fltune_torque_vb(c) + fltune_torque_gc(c);
+}
+int fltune_saturated(const fltune_controller *c) { return fltune_torque_vb(c) != c->s_tau_star; }
+int fltune_actuator_saturated(const fltune_controller *c)
+{
+    const fltune_real tmax = c->p->actuator_peak_torque_nm;
+    const fltune_real t = fltune_torque_unclamped(c);
+    return (t > tmax ? tmax : (t < -tmax ? -tmax : t)) != t;
+}
+unsigned fltune_fault_flags(const fltune_controller *c) { return c->fault; }
+unsigned fltune_fault_now(const fltune_controller *c) { return c->s_fault_now; }
+unsigned long fltune_fault_count(const fltune_controller *c) { return c->fault_count; }
