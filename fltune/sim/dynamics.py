@@ -1,0 +1,374 @@
+"""Nonlinear flexible-link dynamics (paper eq. 3), derived with CasADi from the Lagrangian.
+
+Generalised coordinates ``q = [theta, eta_1..eta_n]`` with ``w(x, t) = sum_j phi_j(x) eta_j(t)`` (eq. 2),
+``phi_j`` the clamped-payload modes of the model (``model.basis``, mass-normalised).
+
+Kinetic energy (link point at ``(x, w)`` in the frame rotating with the hub,
+``|v|^2 = (w_dot + theta_dot x)^2 + theta_dot^2 w^2``)::
+
+    T = 1/2 J_h th'^2 + 1/2 int rhoA [(w' + th' x)^2 + th'^2 w^2] dx
+        + 1/2 M [(w_L' + th' L)^2 + th'^2 w_L^2] + 1/2 J (th' + w'_L')^2
+      = 1/2 (m_rr0 + eta^T M_w eta) th'^2 + th' m_rf^T eta' + 1/2 eta'^T M_ff eta'
+
+    m_rr0 = J_h + rhoA L^3/3 + M L^2 + J,   J_h = hub + gear_ratio^2 rotor inertia
+    m_rf_j = int rhoA x phi_j + M L phi_j(L) + J phi_j'(L)                     (participation)
+    M_ff_ij = int rhoA phi_i phi_j + M phi_i(L) phi_j(L) + J phi_i'(L) phi_j'(L)  (= I, mass-normalised)
+    M_w_ij  = int rhoA phi_i phi_j + M phi_i(L) phi_j(L)                      (eta-dependent M_rr)
+
+Potential energy (world height ``y = x sin(theta) + w cos(theta)``)::
+
+    V = 1/2 sum omega_j^2 eta_j^2 + g sin(theta) (rhoA L^2/2 + M L) + g cos(theta) k_g^T eta
+    k_g_j = int rhoA phi_j + M phi_j(L)
+
+Generalised forces: ``tau - b th' - F_c tanh(th'/v_eps)`` on theta, ``-2 zeta_j omega_j eta_j'`` on
+eta_j, and for a force F normal to the link at x_c: ``F x_c`` on theta, ``F phi_j(x_c)`` on eta_j.
+Lagrange: ``M(q) q'' = Q - (d/dq (dT/dq')) q' + dT/dq - dV/dq``; CasADi builds ``M = hess_q'(T)`` and the
+rest by ``jacobian``/``gradient``. ``M_rr`` depends on eta (kept, not linearised); the other blocks are
+constant, so ``M q'' = r`` is solved by the Schur complement on ``M_rr`` with ``M_ff^-1`` precomputed.
+
+Neglected: axial foreshortening and geometric (centrifugal/gravity) stiffening of the beam, shear
+deformation and rotary inertia of the cross-section (Euler-Bernoulli), the payload's centre-of-mass
+offset from the tip, modes above n, gear backlash and compliance, motor electrical dynamics.
+
+Modal integrals use Gauss-Legendre quadrature of ``Mode.shape`` on [0, L] (64 nodes).
+
+Integration: fixed-step RK4 with torque, obstacle presence and push forces held over the control
+period; with ``split_onset`` (the contact step size) a step in which an obstacle is predicted to be
+touched is split at the linearly predicted onset (docs/simulator.md, "Integration step").
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "PlantParams", "plant_params", "PlantLayout", "build_plant", "Plant", "env_params",
+    "default_substeps", "modal_integrals", "DEFAULT_FRICTION_VELOCITY_RAD_S",
+]
+
+#: Coulomb friction is regularised as ``F_c tanh(theta_dot / v_eps)``; v_eps default (rad/s). Raised
+#: automatically when the regularised slope F_c/v_eps would make the joint stiff for the step size.
+DEFAULT_FRICTION_VELOCITY_RAD_S = 1e-2
+
+_SCALARS = ("m_rr0", "grav_r", "b_visc", "f_coul", "v_eps", "tau_peak", "length")
+_VECTORS = ("m_rf", "k_g", "omega2", "dmp", "strain", "phi_L", "dphi_L")
+_MATRICES = ("M_w", "M_ff", "M_ff_inv")
+
+
+@dataclass(frozen=True)
+class PlantParams:
+    """Numeric plant constants (SI). Matrices n x n, vectors n."""
+    n: int
+    m_rr0: float
+    grav_r: float
+    b_visc: float
+    f_coul: float
+    v_eps: float
+    tau_peak: float
+    length: float
+    m_rf: np.ndarray
+    k_g: np.ndarray
+    omega2: np.ndarray
+    dmp: np.ndarray
+    strain: np.ndarray
+    phi_L: np.ndarray
+    dphi_L: np.ndarray
+    M_w: np.ndarray
+    M_ff: np.ndarray
+    M_ff_inv: np.ndarray
+    shapes: tuple  # the Mode objects (for phi at contact/push points)
+    encoder_resolution_rad: float | None = None
+
+    def phi(self, x: float) -> np.ndarray:
+        """Mode shapes at x (m), shape (n,)."""
+        return np.array([float(m.shape(x)) for m in self.shapes])
+
+    def vector(self) -> np.ndarray:
+        """Flat parameter vector in :class:`PlantLayout` order."""
+        parts = [np.array([getattr(self, s) for s in _SCALARS], dtype=float)]
+        parts += [np.asarray(getattr(self, v), dtype=float).reshape(-1) for v in _VECTORS]
+        parts += [np.asarray(getattr(self, m), dtype=float).reshape(-1, order="F") for m in _MATRICES]
+        return np.concatenate(parts)
+
+
+class PlantLayout:
+    """Slices of the flat plant parameter vector for n modes."""
+
+    def __init__(self, n: int):
+        self.n = n
+        self.size = len(_SCALARS) + n * len(_VECTORS) + n * n * len(_MATRICES)
+
+    def unpack(self, p):
+        """Symbolic (or numeric) unpacking: dict name -> scalar / column / n x n matrix."""
+        import casadi as ca
+        n, out, i = self.n, {}, 0
+        for s in _SCALARS:
+            out[s] = p[i]
+            i += 1
+        for v in _VECTORS:
+            out[v] = p[i:i + n]
+            i += n
+        for m in _MATRICES:
+            out[m] = ca.reshape(p[i:i + n * n], n, n)
+            i += n * n
+        return out
+
+
+def modal_integrals(modes, rho_a: float, length: float, n_quad: int = 64):
+    """Gauss-Legendre modal integrals over the link.
+
+    Returns ``(int rhoA phi, int rhoA x phi, int rhoA phi phi^T)`` for the given modes.
+    """
+    xg, wg = np.polynomial.legendre.leggauss(n_quad)
+    x = 0.5 * length * (xg + 1.0)
+    w = 0.5 * length * wg * rho_a
+    phi = np.array([np.asarray(m.shape(x), dtype=float) for m in modes])  # n x q
+    return phi @ w, phi @ (w * x), (phi * w) @ phi.T
+
+
+def plant_params(model, friction_velocity_rad_s: float | None = None) -> PlantParams:
+    """Plant constants from a :class:`fltune.model.Model` (uses ``model.basis`` and ``model.robot``)."""
+    robot = model.robot
+    modes = tuple(model.basis)
+    n = len(modes)
+    link, pay, joint = robot.link, robot.payload, robot.joint
+    L, rho_a = link.length_m, link.mass_per_length_kg_m
+    M, J = pay.mass_kg, pay.inertia_kg_m2
+    g = robot.gravity_m_s2
+    i_phi, i_xphi, i_phiphi = modal_integrals(modes, rho_a, L)
+    phi_L = np.array([float(m.shape(L)) for m in modes])
+    dphi_L = np.array([float(m.slope(L)) for m in modes])
+    j_h = joint.hub_inertia_kg_m2 + joint.reflected_rotor_inertia_kg_m2
+    m_w = i_phiphi + M * np.outer(phi_L, phi_L)
+    m_ff = m_w + J * np.outer(dphi_L, dphi_L)
+    omega = np.array([m.omega_rad_s for m in modes])
+    zeta = np.array([m.damping_ratio for m in modes])
+    peak = joint.peak_torque_nm
+    return PlantParams(
+        n=n,
+        m_rr0=j_h + rho_a * L ** 3 / 3.0 + M * L ** 2 + J,
+        grav_r=g * (rho_a * L ** 2 / 2.0 + M * L),
+        b_visc=joint.viscous_friction_nm_s_rad,
+        f_coul=joint.coulomb_friction_nm,
+        v_eps=DEFAULT_FRICTION_VELOCITY_RAD_S if friction_velocity_rad_s is None
+        else float(friction_velocity_rad_s),
+        tau_peak=peak if math.isfinite(peak) else 1e300,
+        length=L,
+        m_rf=i_xphi + M * L * phi_L + J * dphi_L,
+        k_g=g * (i_phi + M * phi_L),
+        omega2=omega ** 2,
+        dmp=2.0 * zeta * omega,
+        strain=np.array([m.strain_per_modal_coordinate for m in modes]),
+        phi_L=phi_L,
+        dphi_L=dphi_L,
+        M_w=m_w,
+        M_ff=m_ff,
+        M_ff_inv=np.linalg.inv(m_ff),
+        shapes=modes,
+        encoder_resolution_rad=joint.encoder_resolution_rad,
+    )
+
+
+def env_params(pp: PlantParams, obstacles, pushes) -> np.ndarray:
+    """Flat environment vector: per obstacle [angle, x_c, k, c, phi(x_c)], per push [x_p, phi(x_p)]."""
+    parts = []
+    for ob in obstacles:
+        parts.append(np.concatenate([[ob.angle_rad, ob.position_m, ob.stiffness, ob.damping],
+                                     pp.phi(ob.position_m)]))
+    for pu in pushes:
+        parts.append(np.concatenate([[pu.position_m], pp.phi(pu.position_m)]))
+    return np.concatenate(parts) if parts else np.zeros(0)
+
+
+def default_substeps(pp: PlantParams, sample_period_s: float, obstacles=(),
+                     omega_h: float = 0.2) -> int:
+    """RK4 sub-steps per control period so that ``omega_max * h <= omega_h``.
+
+    ``omega_max`` is the highest natural frequency of the linearised plant at q = 0 with the joint free,
+    with every obstacle's contact spring added (so the stiff penalty contact is resolved too), and the
+    regularised Coulomb slope ``F_c/(v_eps m_rr0)`` counted as a rate. Rounded up to the ladder
+    1, 2, 3, 4, 5, 6, 8, 10, 12, 15, 20, 25, 30, 40, ... (fewer distinct compiled structures).
+    """
+    n = pp.n
+    mass = np.zeros((n + 1, n + 1))
+    mass[0, 0] = pp.m_rr0
+    mass[0, 1:] = mass[1:, 0] = pp.m_rf
+    mass[1:, 1:] = pp.M_ff
+    k = np.zeros((n + 1, n + 1))
+    k[1:, 1:] = np.diag(pp.omega2)
+    for ob in obstacles:
+        gvec = np.concatenate([[ob.position_m], pp.phi(ob.position_m)])
+        k = k + ob.stiffness * np.outer(gvec, gvec)
+    lam = np.linalg.eigvals(np.linalg.solve(mass, k)).real
+    w_max = math.sqrt(max(lam.max(), 0.0))
+    rate = pp.f_coul / (pp.v_eps * pp.m_rr0) + pp.b_visc / pp.m_rr0 + float(np.max(pp.dmp, initial=0.0))
+    w_max = max(w_max, rate, 1e-9)
+    m = max(1, int(math.ceil(sample_period_s * w_max / omega_h)))
+    # round up to a short ladder so perturbed (Monte Carlo) plants share compiled fast-path functions
+    ladder = (1, 2, 3, 4, 5, 6, 8, 10, 12, 15, 20, 25, 30, 40, 50, 60, 80, 100)
+    for v in ladder:
+        if v >= m:
+            return v
+    return int(math.ceil(m / 25.0) * 25)
+
+
+class Plant:
+    """CasADi functions of the plant for n modes, n_obs obstacles and n_push pushes.
+
+    State ``x = [theta, eta (n), theta_dot, eta_dot (n)]``. All constants are inputs:
+    ``p`` (:class:`PlantLayout`), ``e`` (:func:`env_params`).
+
+    Attributes (casadi.Function)
+    ----------------------------
+    ode(x, tau, on, side, fpush, p, e) -> xdot
+    contact(x, on, side, p, e) -> per-obstacle contact force (N, >= 0)
+    coord(x, e) -> per-obstacle arc coordinate ``x_c theta + w(x_c)`` minus ``x_c alpha`` (m)
+    energy(x, p) -> T + V (J)
+    outputs(x, p) -> [strain_true, tip_x, tip_y, tip_angle, w_L]
+    step(x, tau, on, side, fpush, p, e) -> x after one control period (``substeps`` RK4 steps)
+    substep(...) -> one RK4 step; :meth:`step_call` chains it on MX symbols (compact generated code)
+    """
+
+    def __init__(self, n: int, n_obs: int, n_push: int, sample_period_s: float, substeps: int,
+                 split_onset: bool = False):
+        import casadi as ca
+        self.n, self.n_obs, self.n_push = n, n_obs, n_push
+        self.split_onset = bool(split_onset and n_obs)
+        self.sample_period_s, self.substeps = float(sample_period_s), int(substeps)
+        lay = PlantLayout(n)
+        self.layout = lay
+        nq = n + 1
+        q = ca.SX.sym("q", nq)
+        qd = ca.SX.sym("qd", nq)
+        x = ca.vertcat(q, qd)
+        p = ca.SX.sym("p", lay.size)
+        e = ca.SX.sym("e", n_obs * (4 + n) + n_push * (1 + n))
+        tau = ca.SX.sym("tau")
+        on = ca.SX.sym("on", n_obs)
+        side = ca.SX.sym("side", n_obs)
+        fpush = ca.SX.sym("fpush", n_push)
+        P = lay.unpack(p)
+        th, eta, thd, etad = q[0], q[1:], qd[0], qd[1:]
+        # energies
+        m_rr = P["m_rr0"] + ca.dot(eta, ca.mtimes(P["M_w"], eta))
+        kin = 0.5 * m_rr * thd ** 2 + thd * ca.dot(P["m_rf"], etad) \
+            + 0.5 * ca.dot(etad, ca.mtimes(P["M_ff"], etad))
+        pot = 0.5 * ca.dot(P["omega2"], eta ** 2) + P["grav_r"] * ca.sin(th) \
+            + ca.cos(th) * ca.dot(P["k_g"], eta)
+        # Lagrange: M qdd = Q - (d/dq dT/dqd) qd + dT/dq - dV/dq
+        mass = ca.hessian(kin, qd)[0]
+        mom = ca.gradient(kin, qd)
+        bias = ca.jtimes(mom, q, qd) - ca.gradient(kin, q) + ca.gradient(pot, q)
+        # generalised forces
+        fric = P["b_visc"] * thd + P["f_coul"] * ca.tanh(thd / P["v_eps"])
+        gen = ca.vertcat(tau - fric, -P["dmp"] * etad)
+        forces, coords = [], []
+        for i in range(n_obs):
+            o = i * (4 + n)
+            alpha, xc, k, c = e[o], e[o + 1], e[o + 2], e[o + 3]
+            phic = e[o + 4:o + 4 + n]
+            s = xc * th + ca.dot(phic, eta) - xc * alpha    # arc coordinate relative to the stop
+            sd = xc * thd + ca.dot(phic, etad)
+            pen, pen_rate = side[i] * s, side[i] * sd
+            f = on[i] * ca.if_else(pen > 0, ca.fmax(0, k * pen + c * pen_rate), 0)
+            forces.append(f)
+            coords.append(s)
+            gen = gen - side[i] * f * ca.vertcat(xc, phic)
+        o0 = n_obs * (4 + n)
+        for i in range(n_push):
+            o = o0 + i * (1 + n)
+            gen = gen + fpush[i] * ca.vertcat(e[o], e[o + 1:o + 1 + n])
+        rhs = gen - bias
+        # Schur complement solve: M = [[m_rr, m_rf^T], [m_rf, M_ff]], M_ff constant
+        mrf = mass[1:, 0]
+        minv = P["M_ff_inv"]
+        r_th, r_eta = rhs[0], rhs[1:]
+        y = ca.mtimes(minv, r_eta)
+        z = ca.mtimes(minv, mrf)
+        thdd = (r_th - ca.dot(mrf, y)) / (mass[0, 0] - ca.dot(mrf, z))
+        etadd = y - z * thdd
+        xdot = ca.vertcat(qd, thdd, etadd)
+        self.mass = ca.Function("mass", [x, p], [mass])
+        self.ode = ca.Function("ode", [x, tau, on, side, fpush, p, e], [xdot])
+        self.contact = ca.Function("contact", [x, on, side, p, e],
+                                   [ca.vertcat(*forces) if forces else ca.SX(0, 1)])
+        self.coord = ca.Function("coord", [x, e], [ca.vertcat(*coords) if coords else ca.SX(0, 1)])
+        self.energy = ca.Function("energy", [x, p], [kin + pot])
+        w_l = ca.dot(P["phi_L"], eta)
+        L = P["length"]
+        tip_x = L * ca.cos(th) - w_l * ca.sin(th)
+        tip_y = L * ca.sin(th) + w_l * ca.cos(th)
+        self.outputs = ca.Function("outputs", [x, p], [ca.vertcat(
+            ca.dot(P["strain"], eta), tip_x, tip_y, ca.atan2(tip_y, tip_x), w_l)])
+        # RK4 over one control period, torque and environment held (ZOH)
+        h = self.sample_period_s / self.substeps
+        xk = ca.SX.sym("xk", 2 * nq)
+        f = self.ode
+        def rk4(x0, hh, on_seg):
+            k1 = f(x0, tau, on_seg, side, fpush, p, e)
+            k2 = f(x0 + hh / 2 * k1, tau, on_seg, side, fpush, p, e)
+            k3 = f(x0 + hh / 2 * k2, tau, on_seg, side, fpush, p, e)
+            k4 = f(x0 + hh * k3, tau, on_seg, side, fpush, p, e)
+            return x0 + hh / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+        if not self.split_onset:
+            x_next = rk4(xk, h, on)
+        else:
+            # Contact onset inside the step: the damper makes the force jump to c*pen_rate at
+            # pen = 0+, which a fixed step integrates only to first order. Split the step at the
+            # linearly predicted first onset: RK4 over [0, tau*] with the obstacles about to be hit
+            # still off (the "before" branch, also at the end point), then over [tau*, h] with them on.
+            eta_k, etad_k = xk[1:nq], xk[nq + 1:]
+            t_split = ca.SX(h)
+            conds = []
+            for i in range(n_obs):
+                o = i * (4 + n)
+                alpha, xc, phic = e[o], e[o + 1], e[o + 4:o + 4 + n]
+                pen = side[i] * (xc * xk[0] + ca.dot(phic, eta_k) - xc * alpha)
+                rate = side[i] * (xc * xk[nq] + ca.dot(phic, etad_k))
+                rate_safe = ca.if_else(rate > 0, rate, 1.0)
+                cond = ca.logic_and(ca.logic_and(on[i] > 0, pen <= 0),
+                                    ca.logic_and(rate > 0, pen + rate * h > 0))
+                conds.append(cond)
+                t_split = ca.if_else(cond, ca.fmin(t_split, -pen / rate_safe), t_split)
+            t_split = ca.fmax(0.0, ca.fmin(t_split, h))
+            on_before = ca.vertcat(*[ca.if_else(conds[i], 0.0, on[i]) for i in range(n_obs)])
+            x_next = rk4(rk4(xk, t_split, on_before), h - t_split, on)
+        self.substep = ca.Function("rk4", [xk, tau, on, side, fpush, p, e], [x_next])
+        xi = xk
+        for _ in range(self.substeps):
+            xi = self.substep(xi, tau, on, side, fpush, p, e)
+        self.step = ca.Function("step", [xk, tau, on, side, fpush, p, e], [xi])
+        # one packed input: per-call argument conversion dominates small CasADi calls
+        sizes = [2 * nq, 1, n_obs, n_obs, n_push, lay.size, e.numel()]
+        z = ca.SX.sym("z", sum(sizes))
+        offs = [0]
+        for sz in sizes:
+            offs.append(offs[-1] + sz)
+        self.packed_offsets = offs
+        self.step_packed = ca.Function("step_packed", [z], [self.step(*ca.vertsplit(z, offs))])
+        self._x, self._p, self._e = x, p, e
+
+
+    def step_call(self, x, tau, on, side, fpush, p, e):
+        """``substeps`` calls of the RK4 step on MX arguments (one body in the generated C)."""
+        for _ in range(self.substeps):
+            x = self.substep(x, tau, on, side, fpush, p, e)
+        return x
+
+
+def build_plant(n: int, n_obs: int, n_push: int, sample_period_s: float, substeps: int,
+                split_onset: bool = False) -> Plant:
+    """Build (or fetch from the in-process cache) the CasADi plant functions."""
+    key = (n, n_obs, n_push, float(sample_period_s), int(substeps), bool(split_onset and n_obs))
+    pl = _CACHE.get(key)
+    if pl is None:
+        pl = Plant(*key)
+        _CACHE[key] = pl
+    return pl
+
+
+_CACHE: dict = {}

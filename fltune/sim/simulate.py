@@ -1,0 +1,293 @@
+"""Closed-loop simulation: dispatch (``simulate``) and the reference loop (ground truth).
+
+Per control sample k (period T, instants ``t_k = k T``):
+
+1. sensors from the plant state ``x_k``: encoder ``theta_m = r * floor(theta/r + 1/2)`` (r the encoder
+   resolution, when quantised), strain ``eps_m = quantise(sum_j s_j eta_j + bias + noise_k)``;
+2. obstacles placed at this sample choose the side they block (ahead of the link -> they block
+   increasing angle);
+3. ``tau_cmd = controller.step(theta_d(t_k), theta_m, eps_m)``;
+4. actuator: ``tau_applied = clamp(tau_cmd(k - d), +-peak_torque)`` (d = ``delay_samples``, commands
+   before t_0 are 0), held constant over ``[t_k, t_k+1)`` (zero-order hold), as are the obstacle on/off
+   state and the push forces;
+5. the plant is integrated over the period with fixed-step RK4: ``substeps_free`` steps (sized by the
+   modes) or, when an active obstacle is within reach (``near_contact``: ``side*s + 3 T |s_dot| + 1 mm
+   > 0`` with ``s`` the arc coordinate of the link relative to the stop), ``substeps`` steps sized by
+   the stiff contact spring as well (``omega_max h <= 0.1`` free, ``<= 0.2`` with the contact springs).
+
+The reference loop calls the Python controller object and a CasADi plant-step function once per sample.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from fltune.errors import InputError
+
+from .results import SimResult
+from .scenario import Scenario, sample_scenario
+
+__all__ = ["simulate", "simulate_reference", "prepare", "Prepared", "quantise"]
+
+
+def _dot(a, b) -> float:
+    """Left-to-right dot product, the evaluation order of CasADi's ``dot`` (bitwise-equal paths)."""
+    acc = float(a[0]) * float(b[0])
+    for i in range(1, len(a)):
+        acc = acc + float(a[i]) * float(b[i])
+    return acc
+
+
+def quantise(x, quantum: float):
+    """Round to the nearest multiple of ``quantum`` (half up); identity for quantum <= 0."""
+    if not quantum or quantum <= 0:
+        return x
+    return quantum * np.floor(np.asarray(x) / quantum + 0.5)
+
+
+def controller_sample_rate(controller, model) -> float:
+    for obj in (controller, getattr(controller, "params", None)):
+        fs = getattr(obj, "sample_rate_hz", None)
+        if fs:
+            return float(fs)
+    return float(model.robot.controller.sample_rate_hz)
+
+
+@dataclass
+class Prepared:
+    """Everything both simulation paths share (numeric constants, sampled inputs, plant functions)."""
+    pp: object
+    pvec: np.ndarray
+    evec: np.ndarray
+    sampled: object
+    plant: object
+    x0: np.ndarray
+    enc_res: float
+    strain_quantum: float
+    delay: int
+    substeps: int
+    substeps_free: int
+    plant_free: object
+    n_obs: int
+    n_push: int
+
+
+def initial_state(pp, scenario: Scenario) -> np.ndarray:
+    n = pp.n
+    th0 = float(scenario.initial_theta_rad)
+    ie = scenario.initial_eta
+    if isinstance(ie, str):
+        if ie == "static":
+            eta0 = -math.cos(th0) * pp.k_g / pp.omega2
+        elif ie == "zero":
+            eta0 = np.zeros(n)
+        else:
+            raise InputError(f"must be 'static', 'zero' or a sequence of {n} numbers, got {ie!r}",
+                             field="initial_eta", source=scenario.name or "<scenario>")
+    else:
+        eta0 = np.asarray(ie, dtype=float).reshape(-1)
+        if eta0.size != n:
+            raise InputError(f"needs {n} values, got {eta0.size}", field="initial_eta",
+                             source=scenario.name or "<scenario>")
+    x0 = np.zeros(2 * (n + 1))
+    x0[0] = th0
+    x0[1:n + 1] = eta0
+    x0[n + 1] = float(scenario.initial_theta_dot_rad_s)
+    return x0
+
+
+#: omega_max*h of the free-motion step (the contact step uses 0.2 with the contact springs included).
+FREE_OMEGA_H = 0.1
+#: Contact look-ahead: an obstacle is "within reach" when side*s + NEAR_PERIODS*T*|s_dot| + NEAR_MARGIN_M > 0.
+NEAR_PERIODS = 3.0
+NEAR_MARGIN_M = 1e-3
+
+
+def near_contact(x, n, on, side, geo, T) -> bool:
+    """True when an active obstacle may be touched within the coming period (selects the fine step)."""
+    for i, (xc, alpha, phic) in enumerate(geo):
+        if on[i] > 0:
+            s = xc * x[0] + _dot(phic, x[1:n + 1]) - xc * alpha
+            sd = xc * x[n + 1] + _dot(phic, x[n + 2:])
+            if side[i] * s + (NEAR_PERIODS * T) * abs(sd) + NEAR_MARGIN_M > 0:
+                return True
+    return False
+
+
+def prepare(model, controller, scenario: Scenario, *, substeps=None,
+            friction_velocity_rad_s: float | None = None) -> Prepared:
+    from .dynamics import build_plant, default_substeps, env_params, plant_params
+    fs = controller_sample_rate(controller, model)
+    T = 1.0 / fs
+    pp = plant_params(model, friction_velocity_rad_s)
+    if substeps is None:
+        substeps_free = default_substeps(pp, T, (), omega_h=FREE_OMEGA_H)
+        substeps = max(substeps_free, default_substeps(pp, T, scenario.obstacles))
+    elif np.ndim(substeps) == 0:
+        substeps_free = substeps = int(substeps)
+    else:
+        substeps_free, substeps = (int(v) for v in substeps)
+    if substeps < 1 or substeps_free < 1:
+        raise InputError(f"must be >= 1, got {substeps!r}", field="substeps")
+    # keep the regularised Coulomb slope resolvable by the chosen step (documented in simulator.md)
+    h = T / min(substeps, substeps_free)
+    if pp.f_coul > 0 and friction_velocity_rad_s is None:
+        v_min = pp.f_coul * h / (0.5 * pp.m_rr0)
+        if pp.v_eps < v_min:
+            import dataclasses
+            pp = dataclasses.replace(pp, v_eps=v_min)
+    sampled = sample_scenario(scenario, fs, pp.length)
+    plant = build_plant(pp.n, len(scenario.obstacles), len(scenario.pushes), T, substeps,
+                        split_onset=True)
+    plant_free = build_plant(pp.n, len(scenario.obstacles), len(scenario.pushes), T, substeps_free)
+    res = pp.encoder_resolution_rad if scenario.sensors.quantise_encoder else None
+    return Prepared(pp=pp, pvec=pp.vector(), evec=env_params(pp, scenario.obstacles, scenario.pushes),
+                    sampled=sampled, plant=plant, x0=initial_state(pp, scenario),
+                    enc_res=float(res or 0.0), strain_quantum=float(scenario.sensors.strain_quantum),
+                    delay=int(scenario.delay_samples), substeps=int(substeps),
+                    substeps_free=int(substeps_free), plant_free=plant_free,
+                    n_obs=len(scenario.obstacles), n_push=len(scenario.pushes))
+
+
+def post_outputs(plant, X, active, sides, p, e):
+    """Sensor-free outputs, contact forces and energy of a recorded trajectory (vectorised)."""
+    N1 = X.shape[0]
+    outs = np.asarray(plant.outputs.map(N1)(X.T, p)).T
+    energy = np.asarray(plant.energy.map(N1)(X.T, p)).reshape(-1)
+    if active.shape[1]:
+        fc = np.asarray(plant.contact.map(N1)(X.T, active.T, sides.T, p, e)).T
+    else:
+        fc = np.zeros((N1, 0))
+    return outs, fc, energy
+
+
+def _sig_arrays(rows: list[dict], n: int) -> dict:
+    keys = sorted({k for r in rows for k in r})
+    out = {}
+    for k in keys:
+        out[k] = np.array([float(r.get(k, np.nan)) for r in rows])
+    return out
+
+
+def simulate_reference(model, controller, scenario: Scenario, *, substeps: int | None = None,
+                       friction_velocity_rad_s: float | None = None) -> SimResult:
+    """Reference loop: Python controller ``step`` + CasADi plant step per sample (ground truth)."""
+    prep = prepare(model, controller, scenario, substeps=substeps,
+                   friction_velocity_rad_s=friction_velocity_rad_s)
+    pp, plant, s = prep.pp, prep.plant, prep.sampled
+    n, N1 = pp.n, s.t.size
+    X = np.zeros((N1, 2 * (n + 1)))
+    theta_m = np.zeros(N1)
+    strain_m = np.zeros(N1)
+    tau_cmd = np.zeros(N1)
+    tau_app = np.zeros(N1)
+    sides = np.ones((N1, prep.n_obs))
+    sig_rows = []
+    side = np.ones(prep.n_obs)
+    prev_on = np.zeros(prep.n_obs)
+    buf = [0.0] * prep.delay
+    peak = pp.tau_peak
+    geo = [(ob.position_m, ob.angle_rad, pp.phi(ob.position_m)) for ob in scenario.obstacles]
+    x = prep.x0.copy()
+    controller.reset(float(quantise(x[0], prep.enc_res)))
+    p, e = prep.pvec, prep.evec
+    off = plant.packed_offsets
+    z = np.zeros(off[-1])
+    z[off[5]:off[6]] = p
+    z[off[6]:off[7]] = e
+    step_packed, step_free = plant.step_packed, prep.plant_free.step_packed
+    T = s.sample_period_s
+    fine = np.zeros(N1, dtype=bool)
+    for k in range(N1):
+        X[k] = x
+        theta_m[k] = quantise(x[0], prep.enc_res)
+        strain_m[k] = quantise(_dot(pp.strain, x[1:n + 1]) + s.strain_noise[k], prep.strain_quantum)
+        on = s.obstacle_active[k]
+        if prep.n_obs:
+            for i, (xc, alpha, phic) in enumerate(geo):
+                if on[i] > 0 and prev_on[i] == 0:   # placed now: block the side it lies on
+                    coord = xc * x[0] + _dot(phic, x[1:n + 1]) - xc * alpha
+                    side[i] = 1.0 if coord <= 0 else -1.0
+            prev_on = on.copy()
+            sides[k] = side
+        u = float(controller.step(float(s.theta_d[k]), float(theta_m[k]), float(strain_m[k])))
+        tau_cmd[k] = u
+        if prep.delay:
+            buf.append(u)
+            u = buf.pop(0)
+        u = min(max(u, -peak), peak)
+        tau_app[k] = u
+        sig_rows.append(dict(getattr(controller, "signals", {}) or {}))
+        z[:off[1]] = x
+        z[off[1]] = u
+        z[off[2]:off[3]] = on
+        z[off[3]:off[4]] = side
+        z[off[4]:off[5]] = s.push_force[k]
+        fine[k] = prep.n_obs > 0 and near_contact(x, n, on, side, geo, T)
+        x = np.asarray((step_packed if fine[k] else step_free)(z)).reshape(-1)
+    outs, fc, energy = post_outputs(plant, X, s.obstacle_active, sides, p, e)
+    signals = _sig_arrays(sig_rows, N1)
+    signals["fine_step"] = fine.astype(float)
+    return _result(s, X, theta_m, strain_m, outs, tau_cmd, tau_app, fc, energy, signals,
+                   "reference", prep, n)
+
+
+def _result(s, X, theta_m, strain_m, outs, tau_cmd, tau_app, fc, energy, signals, method,
+            prep, n) -> SimResult:
+    N1 = s.t.size
+    nan = np.full(N1, np.nan)
+    return SimResult(
+        t=s.t, theta=X[:, 0].copy(), theta_dot=X[:, n + 1].copy(), eta=X[:, 1:n + 1].copy(),
+        eta_dot=X[:, n + 2:].copy(), theta_meas=theta_m, strain=strain_m,
+        strain_true=outs[:, 0].copy(), tip_x=outs[:, 1].copy(), tip_y=outs[:, 2].copy(),
+        tip_angle=outs[:, 3].copy(), tip_deflection=outs[:, 4].copy(), theta_d=s.theta_d.copy(),
+        torque_cmd=tau_cmd, torque_applied=tau_app, contact_force=fc.sum(axis=1),
+        contact_forces=fc, external_force=s.push_force.sum(axis=1),
+        proxy_angle=signals.get("proxy_angle", nan), v_c=signals.get("v_c", nan),
+        energy=energy, signals=signals, method=method, substeps=prep.substeps,
+        substeps_free=prep.substeps_free)
+
+
+def simulate(model, controller, scenario: Scenario, *, method: str = "auto",
+             substeps: int | None = None, friction_velocity_rad_s: float | None = None) -> SimResult:
+    """Simulate the closed loop of ``controller`` on the flexible link of ``model``.
+
+    Parameters
+    ----------
+    model : fltune.model.Model
+        Plant: ``model.basis`` modes (eq. 2) and ``model.robot``.
+    controller : object
+        ``reset(theta)``, ``step(theta_d, theta, strain) -> torque`` (N m), optional ``signals``,
+        ``name``, ``params`` (fltune.control controllers).
+    scenario : Scenario
+    method : {"auto", "fast", "reference"}
+        "fast": the whole horizon as one compiled CasADi call (only for fltune.control variants);
+        "reference": Python loop; "auto": fast when available.
+    substeps : int or (int, int), optional
+        RK4 steps per control period: one number for every period, or ``(free, contact)``; default
+        :func:`fltune.sim.dynamics.default_substeps` without / with the obstacles' springs.
+    friction_velocity_rad_s : float, optional
+        v_eps of the Coulomb regularisation ``F_c tanh(theta_dot/v_eps)``.
+
+    Returns
+    -------
+    SimResult
+    """
+    if method not in ("auto", "fast", "reference"):
+        raise InputError(f"must be 'auto', 'fast' or 'reference', got {method!r}", field="method")
+    if method in ("auto", "fast"):
+        from .fast_controllers import mirror_for
+        mirror = mirror_for(controller)
+        if mirror is None:
+            if method == "fast":
+                raise InputError(f"no fast-path mirror for controller {getattr(controller, 'name', controller)!r}",
+                                 field="method")
+        else:
+            from .fast import simulate_fast
+            return simulate_fast(model, controller, scenario, mirror, substeps=substeps,
+                                 friction_velocity_rad_s=friction_velocity_rad_s)
+    return simulate_reference(model, controller, scenario, substeps=substeps,
+                              friction_velocity_rad_s=friction_velocity_rad_s)
