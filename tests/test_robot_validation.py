@@ -16,7 +16,14 @@ from fltune.robot import load_robot, robot_from_dict
 
 RECIPES = Path(__file__).resolve().parents[1] / "recipes"
 BASE = read_yaml(RECIPES / "paper-al-beam.yaml")
-_DELETE = object()
+class _Delete:
+    """Sentinel: delete the key (stable repr so that pytest-xdist workers collect the same ids)."""
+
+    def __repr__(self):
+        return "<deleted>"
+
+
+_DELETE = _Delete()
 
 
 def _mutated(path: str, value) -> dict:
