@@ -64,6 +64,45 @@ def pid_rule(inertia: float, bandwidth_rad_s: float, viscous: float = 0.0) -> tu
     return 3.0 * J * w * w, J * w ** 3, max(3.0 * J * w - viscous, 0.0)
 
 
+def coupling_velocity_peak_ratio(inertia: float, viscous: float, kp: float, ki: float,
+                                 kd: float) -> float:
+    """Peak joint speed over V when the proxy velocity steps to V (rigid joint, unsaturated).
+
+    The virtual coupling (eq. 8) drives the rigid joint ``J s^2 theta + b s theta = PID(theta_p -
+    theta)``, so ``theta/theta_p = (kd s^2 + kp s + ki)/(J s^3 + (kd + b) s^2 + kp s + ki)``; the same
+    transfer maps proxy velocity to joint velocity. VB-PSMC bounds the proxy velocity by V (eq. 6);
+    the joint speed peaks at (this ratio) x V after a velocity step of the proxy, the worst case of
+    a move that asks for more than V.
+
+    Parameters
+    ----------
+    inertia : float
+        Rigid joint inertia J, kg m^2.
+    viscous : float
+        Joint viscous friction b, N m s/rad.
+    kp, ki, kd : float
+        PID coupling gains, N m/rad, N m/(rad s), N m s/rad.
+
+    Returns
+    -------
+    float
+        max over t of the unit-step response (>= 1 when the response overshoots).
+
+    Examples
+    --------
+    >>> round(coupling_velocity_peak_ratio(1.0, 0.0, 0.0, 0.0, 1.0), 4)  # first order: no overshoot
+    1.0
+    """
+    from scipy import signal
+
+    sys = signal.lti([kd, kp, ki], [inertia, kd + viscous, kp, ki])
+    poles = np.roots([inertia, kd + viscous, kp, ki])
+    slow = float(np.min(np.abs(poles.real[np.abs(poles.real) > 0]))) if np.any(poles.real) else 1.0
+    t = np.linspace(0.0, 12.0 / slow, 20001)
+    _, y = signal.step(sys, T=t)
+    return float(np.max(y))
+
+
 def _payload_masses(robot, points: int) -> list[float]:
     m0 = float(robot.payload.mass_kg)
     rng = robot.payload.mass_range_kg
@@ -374,6 +413,14 @@ def design(model, **options) -> DesignResult:
     if 4 * H > 2.0:
         warnings.append(f"time_constant H = {H:g} s implies a slow recovery (~{4 * H:.3g} s to settle "
                         "after a large error)")
+    ratio = coupling_velocity_peak_ratio(pds[i_nom].inertia, pds[i_nom].viscous, kp, ki, kd)
+    checks["joint_speed_peak_ratio_rigid"] = ratio
+    if math.isfinite(V) and ratio > 1.05:
+        warnings.append(f"the PID coupling overshoots the proxy's velocity: for a proxy velocity step "
+                        f"to V the rigid joint peaks at {ratio:.3g} V = {ratio * V:.3g} rad/s (rigid "
+                        f"model, J = {pds[i_nom].inertia:.4g} kg m^2); the bound V holds for the proxy, "
+                        f"not the joint. Raise kd, or lower V to {V / ratio:.3g} rad/s for a joint-speed "
+                        f"bound of {V:g} rad/s")
     if f1 and w_rigid / (2 * math.pi) > min(f1) / 2:
         warnings.append(f"joint bandwidth ~{w_rigid / (2 * math.pi):.3g} Hz is not well below the first "
                         f"flexible mode {min(f1):.3g} Hz (want a factor >= 2)")
