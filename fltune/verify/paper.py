@@ -27,7 +27,8 @@ def _entry(claim: str, paper: str, observed: str, ok, why_not: str = "") -> dict
             "explanation": "" if ok in (None, True) else why_not}
 
 
-def paper_comparison(scen: dict, req, velocity_limit: float) -> list[dict[str, Any]]:
+def paper_comparison(scen: dict, req, velocity_limit: float,
+                     predicted_speed_ratio: float | None = None) -> list[dict[str, Any]]:
     """The paper's qualitative claims, each with what the simulation shows.
 
     Parameters
@@ -35,6 +36,8 @@ def paper_comparison(scen: dict, req, velocity_limit: float) -> list[dict[str, A
     scen : the ``scenarios`` dict of the verify result (metrics per scenario and controller).
     req : resolved Requirements (tolerances used as the criteria's thresholds).
     velocity_limit : V, rad/s.
+    predicted_speed_ratio : design's ``checks.joint_speed_peak_ratio_rigid`` (the PID coupling's
+        joint-speed peak over V for a proxy velocity step, rigid model), quoted in the explanation.
     """
     out = []
     # the criteria use the requirement thresholds; a disabled requirement falls back to its default
@@ -61,8 +64,14 @@ def paper_comparison(scen: dict, req, velocity_limit: float) -> list[dict[str, A
             ok, f"The proxy velocity is bounded by V exactly (eq. 6: {vp:.3f} rad/s here); the joint follows "
                 "the proxy through the PID coupling, whose zero (K_d s + K_p) makes the joint overshoot a "
                 "velocity step of the proxy (the same without strain feedback, so it is the coupling, not "
-                "the vibration loop). The bench's Fig. 5 shows an encoder-derived, filtered velocity, "
-                "which hides part of such a transient."))
+                "the vibration loop)."
+                + (f" Design predicts this from the linear rigid-joint coupling: a peak of "
+                   f"{predicted_speed_ratio:.3g} V for a proxy velocity step (checks.joint_speed_peak_ratio_rigid);"
+                   f" it depends on the joint inertia, which the paper does not give (the recipe's gearmotor"
+                   f" is an assumption) and on K_d."
+                   if predicted_speed_ratio is not None else "")
+                + " The bench's Fig. 5 shows an encoder-derived, filtered velocity, which hides part of "
+                  "such a transient."))
     else:
         out.append(_entry("Free motion: the joint speed stays at V (Fig. 5)", "", "not run", None))
 

@@ -350,7 +350,8 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
         checks += robustness_checks(worst, req, V, FINAL_ERROR_LIMIT_RAD,
                                     damping_normalised=req.sources["min_damping_ratio"] == "derived")
 
-    comparison = paper_comparison(scen_out, req, V)
+    predicted = (params.get("checks") or {}).get("joint_speed_peak_ratio_rigid")
+    comparison = paper_comparison(scen_out, req, V, predicted_speed_ratio=predicted)
     definitions = {nm: {"duration_s": float(sp.scenario.duration_s),
                         "controllers": {r.controller if r.key == r.controller else r.key: dict(r.overrides)
                                         for r in sp.runs},
