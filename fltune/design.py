@@ -41,6 +41,10 @@ DEFAULT_OPTIONS: dict = {
 }
 
 
+#: Highest band-pass order accepted (4 biquads); higher orders only add phase lag at the mode.
+MAX_FILTER_ORDER = 8
+
+
 def _options(options: dict) -> dict:
     unknown = set(options) - set(DEFAULT_OPTIONS)
     if unknown:
@@ -48,11 +52,28 @@ def _options(options: dict) -> dict:
                          f"{sorted(DEFAULT_OPTIONS)}", field="options")
     opt = dict(DEFAULT_OPTIONS)
     opt.update({k: v for k, v in options.items() if v is not None})
-    if int(opt["order"]) < 2 or int(opt["order"]) % 2:
-        raise InputError(f"must be an even band-pass order >= 2, got {opt['order']}",
-                         field="--filter-order")
+    if int(opt["order"]) < 2 or int(opt["order"]) % 2 or int(opt["order"]) > MAX_FILTER_ORDER:
+        raise InputError(f"must be an even band-pass order in 2..{MAX_FILTER_ORDER}, got "
+                         f"{opt['order']}", field="--filter-order")
     if int(opt["payload_points"]) < 1:
         raise InputError(f"must be >= 1, got {opt['payload_points']}", field="--payload-points")
+    # real-valued options: (key, CLI option, test, what is expected); NaN fails every test
+    checks = (("band_ratio", "--band-ratio", lambda v: 1.0 < v < math.inf, "a finite ratio > 1"),
+              ("human_band_hz", "--human-band-hz", lambda v: 0.0 < v < math.inf,
+               "a positive finite frequency in Hz"),
+              ("damping_floor", "--damping-floor", lambda v: 0.0 <= v < 1.0,
+               "a damping ratio in [0, 1)"),
+              ("vc_fraction", "--vc-fraction", lambda v: 0.0 < v <= 1.0, "a fraction in (0, 1]"),
+              ("gm_db", "gm_db", lambda v: 0.0 <= v < math.inf, "a finite margin >= 0 dB"),
+              ("pm_deg", "pm_deg", lambda v: 0.0 <= v < 180.0, "a margin in [0, 180) deg"),
+              ("manoeuvre_rad", "manoeuvre_rad", lambda v: 0.0 < v < math.inf,
+               "a positive finite angle in rad"))
+    for key, name, ok, what in checks:
+        v = opt[key]
+        if v is None:
+            continue
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not ok(float(v)):
+            raise InputError(f"must be {what}, got {v!r}", field=name)
     return opt
 
 
@@ -62,6 +83,51 @@ def pid_rule(inertia: float, bandwidth_rad_s: float, viscous: float = 0.0) -> tu
     ``kd = 3 J w_b - b``, ``kp = 3 J w_b^2``, ``ki = J w_b^3``."""
     J, w = inertia, bandwidth_rad_s
     return 3.0 * J * w * w, J * w ** 3, max(3.0 * J * w - viscous, 0.0)
+
+
+def recovery_deceleration_budget(velocity_limit: float, time_constant: float, torque_limit: float,
+                                 gravity_torque: float, inertia: float,
+                                 max_error_rad: float) -> tuple[float, float, float]:
+    """Deceleration the sliding-mode recovery asks for versus what the torque limit provides.
+
+    On the (velocity-bounded) sliding manifold of eqs. 6-7 the proxy approaches the reference at
+    ``min(V, e/H)`` and then exponentially with time constant H; a joint that follows it must
+    decelerate at up to ``min(V, e_max/H)/H``. The torque limit F, less the largest gravity torque,
+    gives at most ``(F - tau_g)/J`` (rigid joint, friction neglected: it only helps). When the need
+    exceeds the budget the joint cannot stay with the proxy and overshoots after a large error
+    (the overdamped recovery of PSMC is lost). An estimate, not a certificate.
+
+    Parameters
+    ----------
+    velocity_limit : float
+        V, rad/s (inf for PSMC).
+    time_constant : float
+        H, s.
+    torque_limit : float
+        F, N m.
+    gravity_torque : float
+        Largest rigid gravity torque c (tau_gc = c cos theta), N m.
+    inertia : float
+        Rigid joint inertia J, kg m^2.
+    max_error_rad : float
+        Largest error to recover from (the joint range), rad.
+
+    Returns
+    -------
+    needed_rad_s2, available_rad_s2, h_min_s : float
+        The deceleration needed, the one available, and the smallest H that meets the budget
+        (``min(V/a, sqrt(e_max/a))`` with ``a`` the available deceleration).
+
+    Examples
+    --------
+    >>> recovery_deceleration_budget(3.0, 0.1, 7.9, 0.0, 0.1, 6.0)[:2]
+    (30.0, 79.0)
+    """
+    need = min(velocity_limit, max_error_rad / time_constant) / time_constant
+    have = max(torque_limit - gravity_torque, 0.0) / inertia
+    if have <= 0.0:
+        return need, have, math.inf
+    return need, have, min(velocity_limit / have, math.sqrt(max_error_rad / have))
 
 
 def coupling_velocity_peak_ratio(inertia: float, viscous: float, kp: float, ki: float,
@@ -207,7 +273,12 @@ def design(model, **options) -> DesignResult:
     warnings: list[str] = list(getattr(model, "warnings", []) or [])
     human = opt["human_band_hz"]
     if human is None:
-        human = float((robot.requirements or {}).get("human_band_hz", 2.3))
+        human = (robot.requirements or {}).get("human_band_hz", 2.3)
+        if isinstance(human, bool) or not isinstance(human, (int, float)) \
+                or not 0.0 < float(human) < math.inf:
+            raise InputError(f"must be a positive finite frequency in Hz, got {human!r}",
+                             field="requirements.human_band_hz", source=robot.source or None)
+        human = float(human)
     n_modes = opt["n_modes"]
     if n_modes is not None and (int(n_modes) < 1 or int(n_modes) > len(model.basis)):
         raise InputError(f"must be between 1 and {len(model.basis)} (modes in the model), got {n_modes}",
@@ -413,6 +484,19 @@ def design(model, **options) -> DesignResult:
     if 4 * H > 2.0:
         warnings.append(f"time_constant H = {H:g} s implies a slow recovery (~{4 * H:.3g} s to settle "
                         "after a large error)")
+    a_need, a_have, h_min = recovery_deceleration_budget(
+        V, H, F, grav, pds[i_nom].inertia, float(joint.range_rad[1] - joint.range_rad[0]))
+    checks.update({"recovery_deceleration_needed_rad_s2": a_need,
+                   "recovery_deceleration_available_rad_s2": a_have,
+                   "time_constant_min_s": h_min})
+    if a_need > a_have:
+        fix = f"raise H to >= {h_min:.3g} s"
+        if math.isfinite(V):
+            fix += f" or lower V to <= {a_have * H:.3g} rad/s"
+        warnings.append(f"recovery deceleration budget exceeded: on the sliding manifold the joint must "
+                        f"decelerate at up to min(V, e/H)/H = {a_need:.4g} rad/s^2 (errors up to the joint "
+                        f"range), the torque limit gives (F - tau_g)/J = {a_have:.4g} rad/s^2: expect "
+                        f"overshoot after large errors instead of PSMC's overdamped recovery; {fix}")
     ratio = coupling_velocity_peak_ratio(pds[i_nom].inertia, pds[i_nom].viscous, kp, ki, kd)
     checks["joint_speed_peak_ratio_rigid"] = ratio
     if math.isfinite(V) and ratio > 1.05:

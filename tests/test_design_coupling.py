@@ -42,3 +42,44 @@ def test_paper_recipe_joint_overshoots_v():
 
 def test_pure_damper_coupling_has_no_overshoot():
     assert coupling_velocity_peak_ratio(1.0, 0.0, 0.0, 0.0, 2.0) == pytest.approx(1.0, abs=1e-3)
+
+
+# --- recovery deceleration budget: the estimate against the exact PSMC on a rigid joint ---------
+
+from fltune.control import make_controller  # noqa: E402
+from fltune.design import recovery_deceleration_budget  # noqa: E402
+from fltune.params import ControllerParams  # noqa: E402
+
+
+def _psmc_recovery_overshoot(J, F, H, V, error=2.0, t_end=6.0, fs=1000.0, sub=20):
+    """Overshoot (rad) of the exact discrete PSMC/VB-PSMC recovering a rigid joint from ``error``."""
+    p = ControllerParams(fs, kp=J * 400.0, ki=0.0, kd=J * 28.0, torque_limit_nm=F,
+                         velocity_limit_rad_s=V, time_constant_s=H)
+    ctrl = make_controller("vb-psmc" if np.isfinite(V) else "psmc", p)
+    th, om = -error, 0.0
+    ctrl.reset(th)
+    h = 1.0 / fs / sub
+    worst = 0.0
+    for _ in range(int(t_end * fs)):
+        tau = ctrl.step(0.0, th, 0.0)
+        for _ in range(sub):
+            om += h * tau / J
+            th += h * om
+        worst = max(worst, th)
+    return worst
+
+
+@pytest.mark.parametrize("V, H", [(float("inf"), 0.6), (3.0, 0.3)])
+def test_budget_met_gives_overdamped_recovery(V, H):
+    J, F = 0.05, 2.0
+    need, have, _ = recovery_deceleration_budget(V, H, F, 0.0, J, 2.0)
+    assert need < have
+    assert _psmc_recovery_overshoot(J, F, H, V) < 1e-3
+
+
+@pytest.mark.parametrize("V, H", [(float("inf"), 0.05), (10.0, 0.05)])
+def test_budget_exceeded_gives_overshoot(V, H):
+    J, F = 0.05, 2.0
+    need, have, h_min = recovery_deceleration_budget(V, H, F, 0.0, J, 2.0)
+    assert need > 2 * have and h_min > H
+    assert _psmc_recovery_overshoot(J, F, H, V) > 0.05
