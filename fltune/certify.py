@@ -4,7 +4,8 @@ the circle criterion for the joint loop with the torque saturation (cvxpy + Clar
 Numerics (numerics-notes): the LMIs are solved on a BALANCED realisation (Gramians from
 ``scipy.linalg.solve_continuous_lyapunov``, square-root balancing, states with Hankel singular values
 below ``1e-11 sigma_max`` truncated = the non-minimal part removed) and with the output scaled by the
-sweep estimate so that the optimal gamma is about 1. A solver status other than ``optimal`` raises
+sweep estimate (split as a square root over B and C, which keeps it balanced) so that the optimal
+gamma is about 1. A solver status other than ``optimal`` raises
 :class:`fltune.errors.FltuneError`, and every SDP norm is cross-checked against a dense frequency sweep
 (relative 1e-3).
 """
@@ -120,37 +121,61 @@ def _grid_gain(A, B, C, D, w, T: float = 0.0):
     return np.linalg.svd(H, compute_uv=False)[:, 0]
 
 
-def hinf_norm_sdp_discrete(A, B, C, D, scale: float = 1.0) -> float:
+def _solve(prob) -> None:
+    """Clarabel solve; cvxpy's "may be inaccurate" UserWarning is silenced because every caller
+    checks ``prob.status`` itself (and the norms are cross-checked against a sweep)."""
+    import warnings
+
+    import cvxpy as cp
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Solution may be inaccurate", category=UserWarning)
+        prob.solve(solver=cp.CLARABEL)
+
+
+def hinf_norm_sdp_discrete(A, B, C, D, scale: float = 1.0, accept_inaccurate: bool = False) -> float:
     """Discrete bounded-real lemma: min t s.t.
     ``[[A'PA - P + C'C, A'PB + C'D], [B'PA + D'C, B'PB + D'D - t I]] <= 0``, ``P >= 0``."""
     import cvxpy as cp
 
     n, m = B.shape
-    Cs, Ds = C / scale, D / scale
+    # G/scale with the scale split sqrt/sqrt over B and C: a balanced realisation stays balanced
+    # (Gramians hsv/scale ~ 1). Scaling C alone unbalances it by 1/scale^2 and Clarabel then fails
+    # on small-gain systems (a gauge near the tip: ||G|| ~ 1e-6, 'optimal_inaccurate', 17 % off).
+    r = math.sqrt(scale)
+    B, Cs, Ds = B / r, C / r, D / scale
     P = cp.Variable((n, n), symmetric=True)
     t = cp.Variable()
     M = cp.bmat([[A.T @ P @ A - P + Cs.T @ Cs, A.T @ P @ B + Cs.T @ Ds],
                  [B.T @ P @ A + Ds.T @ Cs, B.T @ P @ B + Ds.T @ Ds - t * np.eye(m)]])
     prob = cp.Problem(cp.Minimize(t), [0.5 * (M + M.T) << 0, P >> 0])
     try:
-        prob.solve(solver=cp.CLARABEL)
+        _solve(prob)
     except cp.error.SolverError as exc:
         raise FltuneError(f"discrete bounded-real-lemma SDP: Clarabel failed ({exc})") from None
-    if prob.status != cp.OPTIMAL:
+    if prob.status != cp.OPTIMAL and not (accept_inaccurate and prob.status == cp.OPTIMAL_INACCURATE
+                                          and t.value is not None):
         raise FltuneError(f"discrete bounded-real-lemma SDP: solver status {prob.status!r}, not optimal")
     return float(math.sqrt(max(t.value, 0.0))) * scale
 
 
-def hinf_norm_sdp(A, B, C, D, scale: float = 1.0) -> float:
+def hinf_norm_sdp(A, B, C, D, scale: float = 1.0, accept_inaccurate: bool = False) -> float:
     """H-infinity norm by the bounded-real lemma: min t s.t.
     ``[[A'P + PA + C'C, PB + C'D], [B'P + D'C, D'D - t I]] <= 0``, ``P >= 0``; norm = sqrt(t).
 
-    The realisation should be balanced; ``C`` and ``D`` are divided by ``scale`` before solving.
+    The realisation should be balanced; ``B`` and ``C`` are divided by ``sqrt(scale)`` and ``D``
+    by ``scale`` before solving (the system divided by ``scale``, still balanced).
+    ``accept_inaccurate`` also returns Clarabel's ``optimal_inaccurate`` value (the caller must
+    cross-check it, as :func:`hinf_norm` does against the frequency sweep).
     """
     import cvxpy as cp
 
     n, m = B.shape
-    Cs, Ds = C / scale, D / scale
+    # G/scale with the scale split sqrt/sqrt over B and C: a balanced realisation stays balanced
+    # (Gramians hsv/scale ~ 1). Scaling C alone unbalances it by 1/scale^2 and Clarabel then fails
+    # on small-gain systems (a gauge near the tip: ||G|| ~ 1e-6, 'optimal_inaccurate', 17 % off).
+    r = math.sqrt(scale)
+    B, Cs, Ds = B / r, C / r, D / scale
     P = cp.Variable((n, n), symmetric=True)
     t = cp.Variable()
     M = cp.bmat([[A.T @ P + P @ A + Cs.T @ Cs, P @ B + Cs.T @ Ds],
@@ -158,10 +183,11 @@ def hinf_norm_sdp(A, B, C, D, scale: float = 1.0) -> float:
     Ms = 0.5 * (M + M.T)
     prob = cp.Problem(cp.Minimize(t), [Ms << 0, P >> 0])
     try:
-        prob.solve(solver=cp.CLARABEL)
+        _solve(prob)
     except cp.error.SolverError as exc:
         raise FltuneError(f"bounded-real-lemma SDP: Clarabel failed ({exc})") from None
-    if prob.status != cp.OPTIMAL:
+    if prob.status != cp.OPTIMAL and not (accept_inaccurate and prob.status == cp.OPTIMAL_INACCURATE
+                                          and t.value is not None):
         raise FltuneError(f"bounded-real-lemma SDP: solver status {prob.status!r}, not optimal")
     return float(math.sqrt(max(t.value, 0.0))) * scale
 
@@ -179,20 +205,62 @@ class HinfResult:
                 "relative_difference": self.rel_diff, "states": self.states}
 
 
+_REMEDY = ("retry with fewer modes (--modes 3); if identify warned that the strain gauge sits near a "
+           "curvature node, move strain_gauge.position towards the hub")
+
+#: Relative Hankel-singular-value cuts tried in turn when the SDP on the full balanced model fails
+#: (each only while the truncation bound 2 sum(dropped HSV) stays below rtol/4 of the norm).
+RETRY_HSV_TOLS = (1e-6, 1e-5, 1e-4, 1e-3)
+
+
 def hinf_norm(sys, rtol: float = 1e-3) -> HinfResult:
     """H-infinity norm of a stable continuous or discrete system by the (continuous / discrete) BRL SDP
     on a balanced realisation,
-    cross-checked against :func:`hinf_norm_sweep`. Raises FltuneError if they differ by > rtol."""
+    cross-checked against :func:`hinf_norm_sweep`. Raises FltuneError if they differ by > rtol.
+
+    If the SDP fails on the full balanced model it is retried on balanced truncations at
+    ``RETRY_HSV_TOLS`` with the error bound ``2 sum(dropped HSV)`` added (still an upper bound of the
+    full norm), as long as that bound stays below ``rtol/4`` of the norm."""
     A, B, C, D = _abcd(sys)
     T = _dt(sys)
     sweep, wpk = hinf_norm_sweep(sys)
     Ab, Bb, Cb, Db, hsv = balanced_realization(A, B, C, D, discrete=bool(T))
     solve = hinf_norm_sdp_discrete if T else hinf_norm_sdp
-    val = solve(Ab, Bb, Cb, Db, scale=sweep if sweep > 0 else 1.0)
+    scale = sweep if sweep > 0 else 1.0
+    try:
+        # an 'optimal_inaccurate' SDP value is kept only if it passes the sweep cross-check below
+        val = solve(Ab, Bb, Cb, Db, scale=scale, accept_inaccurate=True)
+    except FltuneError as exc:
+        first = str(exc)
+        val = None
+    if val is None:
+        # retry on a balanced truncation (states below RETRY_HSV_TOL * sigma_max dropped: the nearly
+        # uncontrollable/unobservable states that make the LMI ill-conditioned with many modes) and
+        # add the truncation error bound 2 * sum(dropped HSV) (Glover; the same bound holds in
+        # discrete time), so that the value stays an upper bound of the norm of the full system
+        kept = len(hsv)
+        for tol in RETRY_HSV_TOLS:
+            Ar, Br, Cr, Dr, hsv_r = balanced_realization(A, B, C, D, tol=tol, discrete=bool(T))
+            tail = 2.0 * float(np.sum(hsv[len(hsv_r):]))
+            if len(hsv_r) == kept:
+                continue
+            if tail > 0.25 * rtol * scale:      # the bound would blur the sweep cross-check
+                break
+            kept = len(hsv_r)
+            try:
+                val = solve(Ar, Br, Cr, Dr, scale=scale, accept_inaccurate=True) + tail
+            except FltuneError:
+                continue
+            hsv = hsv_r
+            break
+    if val is None:
+        raise FltuneError(f"{first} on a {len(hsv)}-state balanced model (H-infinity norm, sweep "
+                          f"{sweep:.6g}); the certificate cannot be computed: {_REMEDY}")
     rel = abs(val - sweep) / max(sweep, 1e-300)
     if rel > rtol:
         raise FltuneError(f"H-infinity norm: SDP {val:.6g} and frequency sweep {sweep:.6g} differ by "
-                          f"{rel:.2e} (> {rtol:g})")
+                          f"{rel:.2e} (> {rtol:g}) on a {len(hsv)}-state balanced model; the "
+                          f"certificate cannot be computed: {_REMEDY}")
     return HinfResult(val, sweep, wpk, rel, len(hsv))
 
 
@@ -234,7 +302,7 @@ def _circle_lmi(A, B, C, k: float) -> float:
     cons = [Ms + s * np.eye(n + 1) << 0, P - s * np.eye(n) >> 0, cp.trace(P) + lam == 1, s <= 1]
     prob = cp.Problem(cp.Maximize(s), cons)
     try:
-        prob.solve(solver=cp.CLARABEL)
+        _solve(prob)
     except cp.error.SolverError as exc:
         raise FltuneError(f"circle-criterion LMI: Clarabel failed ({exc})") from None
     if prob.status not in (cp.OPTIMAL,):

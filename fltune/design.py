@@ -461,7 +461,11 @@ def design(model, **options) -> DesignResult:
     joint = robot.joint
     grav = float(model.rigid.gravity_torque_nm)
     peak = float(joint.peak_torque_nm)
-    checks = {"torque_headroom_nm": peak - grav - F, "velocity_headroom_rad_s": float(joint.max_speed_rad_s) - V}
+    # an unlimited actuator (.inf in the robot file) has infinite headroom, even against V = inf
+    # (inf - inf would write NaN into the parameter file)
+    vmax = float(joint.max_speed_rad_s)
+    checks = {"torque_headroom_nm": math.inf if peak == math.inf else peak - grav - F,
+              "velocity_headroom_rad_s": math.inf if vmax == math.inf else vmax - V}
     if F > peak - grav:
         warnings.append(f"torque_limit F = {F:g} N m exceeds the actuator peak {peak:g} N m minus the "
                         f"largest gravity torque {grav:.4g} N m (= {peak - grav:.4g} N m): the actuator "

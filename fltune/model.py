@@ -429,17 +429,77 @@ def _take(cls, d: Any, source: str, path: str, tuples: tuple[str, ...] = ()):
             if f.name in tuples and v is not None:
                 if not isinstance(v, (list, tuple)):
                     raise _fail(source, f"{path}.{f.name}", f"must be a list, got {v!r}")
-                v = tuple(float(x) for x in v)
+                try:
+                    v = tuple(float(x) for x in v)
+                except (TypeError, ValueError):
+                    raise _fail(source, f"{path}.{f.name}",
+                                f"must be a list of numbers, got {v!r}"[:200]) from None
             kwargs[f.name] = v
         elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
             raise _fail(source, f"{path}.{f.name}", "missing (not a model written by fltune identify?)")
     for k, v in kwargs.items():
         if isinstance(v, str) and v in ("inf", "-inf", "nan"):   # JSON non-finite floats
             kwargs[k] = float(v)
+    for f in dataclasses.fields(cls):
+        if f.name in kwargs and f.name not in tuples:
+            kwargs[f.name] = _check_number(kwargs[f.name], f, source, f"{path}.{f.name}")
+        elif f.name in kwargs and kwargs[f.name] is not None:
+            for i, x in enumerate(kwargs[f.name]):
+                if not math.isfinite(x):
+                    raise _fail(source, f"{path}.{f.name}[{i}]", f"must be a finite number, got {x!r}")
     try:
         return cls(**kwargs)
     except TypeError as exc:  # pragma: no cover - defensive
         raise _fail(source, path, f"bad field ({exc})") from None
+
+
+def _check_number(v: Any, f, source: str, path: str) -> Any:
+    """Type check of one numeric dataclass field read from a model file.
+
+    ``int`` fields need an integer; ``float`` fields a real number, finite unless the field's own
+    default is NaN (derived diagnostics); ``float | None`` fields a finite number or null.
+    Other fields are returned unchanged.
+    """
+    ftype = str(f.type).replace(" ", "")
+    if ftype == "int":
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise _fail(source, path, f"must be an integer, got {v!r}")
+        return v
+    if ftype not in ("float", "float|None"):
+        return v
+    if v is None and ftype == "float|None":
+        return v
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise _fail(source, path, f"must be a number, got {v!r}")
+    v = float(v)
+    nan_default = isinstance(f.default, float) and math.isnan(f.default)
+    if not math.isfinite(v) and not (nan_default and math.isnan(v)):
+        raise _fail(source, path, f"must be a finite number, got {v!r}")
+    return v
+
+
+def _check_mode_ranges(ms: tuple[Mode, ...], source: str, key: str) -> None:
+    """Physical ranges of the reloaded per-mode numbers (a hand-edited model file)."""
+    for i, m in enumerate(ms):
+        if not m.frequency_hz > 0.0:
+            raise _fail(source, f"{key}[{i}].frequency_hz",
+                        f"must be a positive frequency in Hz, got {m.frequency_hz!r}")
+        if not m.omega_rad_s > 0.0:
+            raise _fail(source, f"{key}[{i}].omega_rad_s",
+                        f"must be a positive angular frequency in rad/s, got {m.omega_rad_s!r}")
+        if abs(m.omega_rad_s - 2.0 * math.pi * m.frequency_hz) > 1e-9 * m.omega_rad_s:
+            raise _fail(source, f"{key}[{i}].frequency_hz",
+                        f"must equal omega_rad_s / (2 pi) = {m.omega_rad_s / (2.0 * math.pi)!r} Hz "
+                        f"(the model was hand-edited? calibrate with fltune identify --strain-log), "
+                        f"got {m.frequency_hz!r}")
+        if not 0.0 <= m.damping_ratio < 1.0:
+            raise _fail(source, f"{key}[{i}].damping_ratio",
+                        f"must be in [0, 1), got {m.damping_ratio!r}")
+    for i in range(1, len(ms)):
+        if not ms[i].frequency_hz > ms[i - 1].frequency_hz:
+            raise _fail(source, f"{key}[{i}].frequency_hz",
+                        f"must increase with the mode index (above {ms[i - 1].frequency_hz!r} Hz), "
+                        f"got {ms[i].frequency_hz!r}")
 
 
 def _model_from_dict(data: dict[str, Any], source: str) -> Model:
@@ -467,6 +527,8 @@ def _model_from_dict(data: dict[str, Any], source: str) -> Model:
     clamped = modes("clamped_modes", False) or (ms if data.get("boundary", "clamped") == "clamped"
                                                 else ())
     hub = modes("hub_modes", False)
+    for key, lst in (("modes", ms), ("clamped_modes", clamped), ("hub_modes", hub)):
+        _check_mode_ranges(lst, source, key)
     expected = input_hash_of(robot, len(ms))
     got = data.get("input_hash")
     if got != expected:
@@ -474,6 +536,9 @@ def _model_from_dict(data: dict[str, Any], source: str) -> Model:
                     f"does not match the embedded robot and n_modes (expected {expected}, got "
                     f"{got!r}): the robot section was edited; re-run fltune identify")
     rigid = _take(RigidBody, data.get("rigid"), source, "rigid")
+    if not rigid.inertia_kg_m2 > 0.0:
+        raise _fail(source, "rigid.inertia_kg_m2",
+                    f"must be a positive inertia in kg m^2, got {rigid.inertia_kg_m2!r}")
     grav = _take(GravityDeflection, data.get("gravity"), source, "gravity",
                  ("table_theta_rad", "table_offset_rad", "modal_coordinates"))
     known = {"schema", "fltune_version", "input_hash", "name", "boundary", "n_modes", "modes",
@@ -492,10 +557,15 @@ def load_model(path) -> Model:
     A file with ``schema: fltune-model/1`` is a model (reloaded, see :meth:`Model.from_dict`);
     a file without ``schema`` is treated as a robot description and identified with 3 modes.
     """
+    from fltune.errors import InputError
     from fltune.fileio import read_yaml
     from fltune.robot import robot_from_dict
 
     data = read_yaml(path)
     if "schema" in data:
         return Model.from_dict(data, str(path))
+    if "link" not in data and ({"modes", "input_hash", "robot"} & set(data)):
+        raise InputError(f"missing: a model file written by fltune identify starts with "
+                         f"schema: {MODEL_SCHEMA} (a robot file has a link section)",
+                         field="schema", source=str(path))
     return build_model(robot_from_dict(data, str(path)))

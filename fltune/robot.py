@@ -37,6 +37,7 @@ __all__ = [
     "schema_paths", "parse_quantity", "BOUNDARIES", "BRIDGES", "SECTION_SHAPES",
     "DEFAULT_DAMPING_RATIO", "SAG_LIMIT_FRACTION", "static_tip_sag_m", "LINK_LENGTH_BOUNDS_M",
     "YOUNGS_MODULUS_BOUNDS_PA", "DENSITY_BOUNDS_KG_M3", "SLENDERNESS_MIN", "SECTION_DIMENSION_MIN_M",
+    "MAX_SAMPLE_RATE_HZ",
 ]
 
 BOUNDARIES = ("clamped", "pinned-hub")
@@ -46,6 +47,8 @@ DEFAULT_DAMPING_RATIO = 0.01
 _MAX_ENCODER_COUNTS = 2 ** 32
 #: largest static gravity sag of the tip accepted, as a fraction of the link length
 SAG_LIMIT_FRACTION = 0.1
+#: highest controller.sample_rate accepted, Hz
+MAX_SAMPLE_RATE_HZ = 1.0e5
 _INF = float("inf")
 
 
@@ -834,6 +837,11 @@ def _read_controller(ctx: _Ctx, value: Any) -> ControllerSpec:
     d = _mapping(ctx, value, path, SCHEMA[path],
                  required=("sample_rate", "torque_limit", "velocity_limit", "time_constant"))
     fs = _num_field(ctx, d, path, "sample_rate")
+    if not fs <= MAX_SAMPLE_RATE_HZ:
+        raise ctx.fail(f"{path}.sample_rate",
+                       f"must be at most {_fmt(MAX_SAMPLE_RATE_HZ)} Hz (a position loop sampled "
+                       f"faster gains nothing and makes the discrete design ill-conditioned), got "
+                       f"{_fmt(d['sample_rate'])}")
     f_lim = _num_field(ctx, d, path, "torque_limit")
     v_lim = _num_field(ctx, d, path, "velocity_limit")
     h = _num_field(ctx, d, path, "time_constant")
@@ -949,6 +957,11 @@ def robot_from_dict(data: dict[str, Any], source: str = "<dict>") -> Robot:
         One line ``SOURCE: dotted.field: what was expected, got VALUE`` for the first bad field.
     """
     ctx = _Ctx(source)
+    if (isinstance(data, dict) and "link" not in data
+            and {"schema", "modes", "input_hash", "robot"} & set(data)):
+        raise InputError("expected a robot description (a link section, no schema key), got a "
+                         f"{data.get('schema', 'model')!r} file; pass the robot YAML "
+                         "(e.g. recipes/paper-al-beam.yaml)", field="schema", source=source)
     d = _mapping(ctx, data, "", SCHEMA[""], required=("link", "strain_gauge", "controller"),
                  what=" at the top level")
     name = _string(ctx, d["name"], "name") if _opt(d, "name") is not None else None

@@ -107,3 +107,18 @@ def test_discrete_brl_sdp_vs_sweep_and_continuous_limit():
         assert r.rel_diff < 1e-6
         errs.append(abs(r.norm - exact) / exact)
     assert errs[0] < 5e-3 and errs[1] < 0.2 * errs[0] + 1e-6
+
+
+@pytest.mark.parametrize("k", [1.0, 1e-9])
+def test_hinf_norm_tiny_gain_matches_closed_form(k):
+    """A lightly damped mode seen through a tiny gain (a strain gauge near a curvature node:
+    ||G|| ~ 1e-6..1e-9). Closed form: max |k w^2/(s^2 + 2 z w s + w^2)| = k / (2 z sqrt(1 - z^2)).
+    Scaling only C by the norm unbalanced the realisation and Clarabel returned
+    'optimal_inaccurate' (17 % off on the gauge-at-the-tip robot); B and C now share the scale."""
+    import control
+
+    from fltune.certify import hinf_norm
+
+    w, z = 2 * math.pi * 6.5, 0.005
+    res = hinf_norm(control.ss(control.tf([k * w * w], [1.0, 2 * z * w, w * w])))
+    assert res.norm == pytest.approx(k / (2 * z * math.sqrt(1 - z * z)), rel=1e-6)

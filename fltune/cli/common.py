@@ -46,4 +46,8 @@ def echo_err(message: str = "") -> None:
 def write_output(path, text: str) -> None:
     """Atomic write of a text output file (temp file + rename)."""
     from fltune.fileio import atomic_write_text
-    atomic_write_text(path, text)
+    try:
+        atomic_write_text(path, text)
+    except OSError as exc:
+        raise InputError(f"cannot write the file ({exc.strerror or exc})", field="--output",
+                         source=str(path)) from None

@@ -18,21 +18,22 @@ __all__ = ["command"]
               help="Write PNG plots (root locus, damping vs K_s, Bode, offset map) to this directory.")
 @click.option("--certified", is_flag=True, help="Restrict K_s to the small-gain certified range.")
 @click.option("--filter-order", type=int, default=2, show_default=True,
-              help="Band-pass order (even; 2 = one biquad).")
+              help="Band-pass order (even, 2..8; 2 = one biquad).")
 @click.option("--human-band-hz", type=float, default=None,
               help="Upper edge of the human-interaction band, Hz [default: requirements.human_band_hz "
                    "or 2.3].")
 @click.option("--band-ratio", type=float, default=2.0, show_default=True,
-              help="Preferred half-band ratio r of the band-pass (edges f_c/r, f_c*r).")
+              help="Preferred half-band ratio r > 1 of the band-pass (edges f_c/r, f_c*r).")
 @click.option("--payload-points", type=int, default=5, show_default=True,
               help="Payloads sampled over payload.mass_range (nominal always included).")
-@click.option("--modes", "n_modes", type=int, default=None, help="Use only the first N modes.")
+@click.option("--modes", "n_modes", type=int, default=None,
+              help="Use only the first N modes of the model (1..modes in the model) [default: all].")
 @click.option("--delay", is_flag=True, help="One-sample torque delay in the discrete design model.")
 @click.option("--damping-floor", type=float, default=None,
-              help="Minimum damping ratio of every closed-loop pole [default: half the smallest "
+              help="Minimum damping ratio of every closed-loop pole, in [0, 1) [default: half the smallest "
                    "open-loop one, at most 0.005].")
 @click.option("--vc-fraction", type=float, default=0.5, show_default=True,
-              help="Peak |v_c| allowed during the reference manoeuvre, as a fraction of V.")
+              help="Peak |v_c| allowed during the reference manoeuvre, as a fraction of V, in (0, 1].")
 @click.option("--keep-strain-gain", is_flag=True,
               help="Use the robot file's controller.strain_gain as given (checked, not optimised).")
 @click.option("--no-circle", is_flag=True, help="Skip the circle-criterion LMI.")
@@ -57,12 +58,22 @@ def command(model_file, output, as_json, plots, certified, filter_order, human_b
     text = dump_json(params) if as_json else dump_yaml(params)
     if plots:
         from fltune.design import write_plots
-        write_plots(res, plots)
+        _guard(lambda: write_plots(res, plots), plots, "--plots")
     if output:
-        write_output(output, text)
+        _guard(lambda: write_output(output, text), output, "--output")
     else:
         click.echo(text, nl=False)
     echo_err(summary(params))
+
+
+def _guard(write, path, option: str) -> None:
+    """Run ``write()``; an unwritable path is bad input (exit 2), never a traceback."""
+    try:
+        write()
+    except OSError as exc:
+        from fltune.errors import InputError
+        raise InputError(f"cannot write ({exc.strerror or exc})", field=option,
+                         source=str(path)) from None
 
 
 def summary(p: dict) -> str:

@@ -64,12 +64,17 @@ def summary_lines(model) -> list[str]:
 @click.option("--modes", "n_modes", type=click.IntRange(1, 10), default=3, show_default=True,
               help="Number of modes (1-10).")
 @click.option("--strain-log", type=click.Path(dir_okay=False), default=None,
-              help="Measured strain ring-down (CSV): calibrate frequencies and damping.")
+              help="Measured strain ring-down, CSV with columns time (s), strain (m/m; "
+                   "microstrain with --microstrain), uniformly sampled, >= 100 rows: calibrate "
+                   "frequencies and damping.")
 @click.option("--motor-log", type=click.Path(dir_okay=False), default=None,
-              help="Measured motor log (CSV): identify joint inertia and friction.")
-@click.option("--microstrain", is_flag=True, help="The strain log is in microstrain.")
+              help="Measured motor log, CSV with columns time (s), angle (rad, joint side) "
+                   "and torque (N m, joint side) or current (A, times joint.torque_constant x "
+                   "gear_ratio), >= 200 rows: identify joint inertia and friction.")
+@click.option("--microstrain", is_flag=True, help="The strain log's strain column is in "
+              "microstrain (1e-6 m/m).")
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False), default=None,
-              help="Write fit plots into this directory (with logs).")
+              help="Write fit plots (PNG) into this directory (created; only with logs).")
 @handle_errors
 def command(robot_file, output, as_json, n_modes, strain_log, motor_log, microstrain, plots_dir):
     """Robot description (+ measured logs) -> modal model.
@@ -99,8 +104,13 @@ def command(robot_file, output, as_json, n_modes, strain_log, motor_log, microst
         from fltune.fileio import to_plain
         data["identification"] = to_plain(report)
     if output:
-        write_output(output, dump_json(data) if str(output).lower().endswith(".json")
-                     else dump_yaml(data))
+        text = dump_json(data) if str(output).lower().endswith(".json") else dump_yaml(data)
+        try:
+            write_output(output, text)
+        except OSError as exc:   # unwritable path: bad input (exit 2), never a traceback
+            from fltune.errors import InputError
+            raise InputError(f"cannot write the file ({exc.strerror or exc})", field="--output",
+                             source=str(output)) from None
     if as_json:
         click.echo(dump_json(data), nl=False)
         return

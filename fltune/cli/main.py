@@ -58,6 +58,18 @@ def _only_listing(ctx) -> bool:
 
 
 class _ListingGroup(LazyGroup):
+    def invoke(self, ctx):
+        """Subcommand usage errors (bad option value, missing file) as one line, exit 2."""
+        try:
+            return super().invoke(ctx)
+        except click.UsageError as exc:
+            if exc.ctx is None or exc.ctx.command is self:
+                raise
+            from fltune.cli.common import FltuneClickError
+
+            message = " ".join(exc.format_message().split())
+            raise FltuneClickError(f"{message} (see 'fltune {exc.ctx.info_name} --help')") from None
+
     def format_commands(self, ctx, formatter):
         ctx._fltune_listing = True
         try:

@@ -6,11 +6,20 @@ module loads click only.
 
 from __future__ import annotations
 
+import pathlib
+
 import click
 
 from fltune.cli.common import echo_err, handle_errors, write_output
 
-__all__ = ["command"]
+__all__ = ["command", "MAX_SAMPLE_RATE_HZ", "MAX_ROWS", "MAX_STRAIN_AMPLITUDE"]
+
+#: Highest --sample-rate accepted, Hz (1 MHz: above any strain-amplifier or drive log rate).
+MAX_SAMPLE_RATE_HZ = 1.0e6
+#: Largest log written (rows): 2e6 rows is ~60 MB of CSV.
+MAX_ROWS = 2.0e6
+#: Largest --amplitude, m/m: 1 % strain is past the yield strain of any link material.
+MAX_STRAIN_AMPLITUDE = 1.0e-2
 
 
 @click.command(name="simulate")
@@ -21,7 +30,7 @@ __all__ = ["command"]
 @click.option("-o", "--output", type=click.Path(dir_okay=False), required=True,
               help="CSV file to write (atomic).")
 @click.option("--snr-db", type=float, default=30.0, show_default=True,
-              help="White-noise level: 10 log10(mean signal^2 / noise variance); signal = the "
+              help="White-noise level, dB: 10 log10(mean signal^2 / noise variance); signal = the "
                    "oscillatory strain (strain log) or the torque (motor log).")
 @click.option("--offset", type=float, default=0.0, show_default=True,
               help="Strain log: gauge DC offset (m/m, or microstrain with --microstrain).")
@@ -29,20 +38,23 @@ __all__ = ["command"]
               help="Strain log: linear drift per second (same unit as --offset).")
 @click.option("--duration", type=click.FloatRange(min=0.1, max=600.0), default=None,
               help="Log length, s [default: 4 (strain), 10 (motor)].")
-@click.option("--sample-rate", type=click.FloatRange(min=1.0, min_open=False), default=None,
-              help="Hz [default: the robot's controller.sample_rate].")
-@click.option("--seed", type=int, default=0, show_default=True, help="Noise seed.")
+@click.option("--sample-rate", type=click.FloatRange(min=1.0, max=MAX_SAMPLE_RATE_HZ), default=None,
+              help="Hz, above twice the first mode frequency (strain) or twice the band's f_max "
+                   "(motor) [default: the robot's controller.sample_rate].")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Noise seed.")
 @click.option("--excitation", type=click.Choice(["tap", "release"]), default="tap",
               show_default=True, help="Strain log: tip tap or release of a static tip load.")
 @click.option("--amplitude", type=float, default=1e-4, show_default=True,
-              help="Strain log: initial first-mode strain amplitude, m/m. Motor log: ignored.")
+              help="Strain log: initial first-mode strain amplitude, m/m, in (0, 0.01] (not scaled by "
+                   "--microstrain). Motor log: ignored.")
 @click.option("--t-event", type=float, default=0.2, show_default=True,
               help="Strain log: time of the tap/release, s.")
 @click.option("--microstrain", is_flag=True, help="Strain log: write the strain in microstrain.")
 @click.option("--torque-amplitude", type=float, default=None,
-              help="Motor log: multisine peak torque, N m [default: from friction and inertia].")
+              help="Motor log: multisine peak torque, N m, at most joint.peak_torque [default: from "
+                   "friction and inertia].")
 @click.option("--band", nargs=2, type=float, default=(0.3, 4.0), show_default=True,
-              help="Motor log: multisine band f_min f_max, Hz.")
+              help="Motor log: multisine band f_min f_max, Hz (0 < f_min < f_max < sample rate/2).")
 @click.option("--link-removed", is_flag=True,
               help="Motor log: bare joint (inertia hub + J_m N^2, no gravity torque).")
 @click.option("--engine", type=click.Choice(["closed-form", "sim"]), default="closed-form",
@@ -78,11 +90,30 @@ def command(model_file, kind, output, snr_db, offset, drift, duration, sample_ra
     from fltune.ident import synthetic as syn
     from fltune.model import load_model
 
+    for name, value in (("--snr-db", snr_db), ("--offset", offset), ("--drift", drift),
+                        ("--duration", duration), ("--sample-rate", sample_rate),
+                        ("--amplitude", amplitude), ("--t-event", t_event),
+                        ("--torque-amplitude", torque_amplitude), ("--band", band[0]),
+                        ("--band", band[1])):
+        if value is not None and not math.isfinite(value):
+            raise InputError(f"must be a finite number, got {value}", field=name)
     model = load_model(model_file)
-    if not math.isfinite(snr_db):
-        raise InputError(f"must be a finite number of dB, got {snr_db}", field="--snr-db")
+    fs = sample_rate or model.robot.controller.sample_rate_hz
+    n_rows = (duration or (4.0 if kind == "strain" else 10.0)) * fs
+    if n_rows > MAX_ROWS:
+        raise InputError(f"duration x sample rate must stay below {MAX_ROWS:.0e} rows, got "
+                         f"{n_rows:.3g}; shorten --duration or lower --sample-rate",
+                         field="--sample-rate" if sample_rate else "--duration")
     if kind == "strain":
         scale = 1e-6 if microstrain else 1.0
+        if not 0.0 < amplitude <= MAX_STRAIN_AMPLITUDE:
+            raise InputError(f"must be a strain amplitude in (0, {MAX_STRAIN_AMPLITUDE:g}] m/m, got "
+                             f"{amplitude}", field="--amplitude")
+        f1 = model.basis[0].frequency_hz
+        if not fs > 2.0 * f1:
+            raise InputError(f"must be above twice the first mode frequency ({2.0 * f1:.4g} Hz) to "
+                             f"sample the ring-down, got {fs:g} Hz",
+                             field="--sample-rate" if sample_rate else "controller.sample_rate")
         if not (t_event >= 0.0 and t_event < (duration or 4.0)):
             raise InputError(f"must be inside the log (0 .. duration), got {t_event}",
                              field="--t-event")
@@ -95,9 +126,13 @@ def command(model_file, kind, output, snr_db, offset, drift, duration, sample_ra
         else:
             log = syn.make_strain_log(model, sample_rate_hz=sample_rate, **common)
     else:
-        if not (0.0 < band[0] < band[1]):
-            raise InputError(f"must satisfy 0 < f_min < f_max, got {band[0]} {band[1]}",
-                             field="--band")
+        if not (0.0 < band[0] < band[1] < fs / 2.0):
+            raise InputError(f"must satisfy 0 < f_min < f_max < sample rate / 2 = {fs / 2.0:g} Hz, "
+                             f"got {band[0]} {band[1]}", field="--band")
+        peak = model.robot.joint.peak_torque_nm
+        if torque_amplitude is not None and not 0.0 < torque_amplitude <= peak:
+            raise InputError(f"must be a torque in (0, joint.peak_torque = {peak:g}] N m, got "
+                             f"{torque_amplitude}", field="--torque-amplitude")
         common = dict(duration_s=duration or 10.0, amplitude_nm=torque_amplitude,
                       f_min_hz=band[0], f_max_hz=band[1], snr_db=snr_db, seed=seed)
         if engine == "sim":
@@ -109,13 +144,29 @@ def command(model_file, kind, output, snr_db, offset, drift, duration, sample_ra
         else:
             log = syn.make_motor_log(model, sample_rate_hz=sample_rate,
                                      link_attached=not link_removed, **common)
-    write_output(output, syn.format_csv(log.columns))
+    csv_text = syn.format_csv(log.columns)
+    truth_text = dump_yaml({"generator": f"fltune simulate --engine {engine}", "log": kind,
+                            "truth": log.truth}) if truth_file else None
+    _write(output, csv_text, "--output")
     if truth_file:
-        write_output(truth_file, dump_yaml({"generator": f"fltune simulate --engine {engine}",
-                                            "log": kind, "truth": log.truth}))
+        try:
+            _write(truth_file, truth_text, "--truth")
+        except InputError:
+            pathlib.Path(output).unlink(missing_ok=True)   # both files or neither
+            raise
     n = len(next(iter(log.columns.values())))
     echo_err(f"fltune simulate: wrote {output} ({n} rows, {kind} log, SNR {snr_db:g} dB, "
              f"seed {seed})")
+
+
+def _write(path, text: str, option: str) -> None:
+    """Atomic write; an unwritable path is bad input (exit 2), not a traceback."""
+    from fltune.errors import InputError
+    try:
+        write_output(path, text)
+    except OSError as exc:
+        raise InputError(f"cannot write the file ({exc.strerror or exc})", field=option,
+                         source=str(path)) from None
 
 
 def _no_rate(sample_rate):

@@ -16,7 +16,8 @@ the column and the line (file line numbers, the header is line 1).
 
 Checks and their thresholds
 ---------------------------
-- missing column, unparsable number, NaN/inf;
+- missing column, unparsable number, NaN/inf, a row with more non-empty values than the header
+  has columns (a decimal comma would shift the columns);
 - time strictly increasing, uniformly sampled: every step within ``TIME_TOLERANCE`` (1 %) of the
   median step (resample a jittery log onto a uniform grid first);
 - at least ``MIN_STRAIN_SAMPLES`` (100) / ``MIN_MOTOR_SAMPLES`` (200) samples;
@@ -168,6 +169,12 @@ def read_csv_columns(path, required: tuple[str, ...], optional: tuple[str, ...] 
     for lineno, row in enumerate(rows, start=2):
         if not row or all(not cell.strip() for cell in row):
             continue  # blank line
+        if len(row) > len(header) and any(cell.strip() for cell in row[len(header):]):
+            # e.g. a decimal comma ("0,001,0,0002"): the values would be read shifted
+            raise InputError(f"{len(row)} values at line {lineno} but the header has "
+                             f"{len(header)} columns, got {','.join(row)[:80]!r} (decimal comma? "
+                             "use '.' for decimals and ',' between columns)", field="row",
+                             source=src)
         for c in wanted:
             j = index[c]
             cell = row[j].strip() if j < len(row) else ""
@@ -192,7 +199,8 @@ def _check_time(t: np.ndarray, src: str, minimum: int, what: str) -> float:
     bad = np.flatnonzero(dt <= 0.0)
     if bad.size:
         k = int(bad[0])
-        raise InputError(f"must increase strictly, got {t[k + 1]!r} after {t[k]!r} at line {k + 3}",
+        raise InputError(f"must increase strictly, got {float(t[k + 1])!r} after {float(t[k])!r} "
+                         f"at line {k + 3}",
                          field="time", source=src)
     h = float(np.median(dt))
     dev = np.abs(dt - h) / h
