@@ -43,11 +43,14 @@ def echo_err(message: str = "") -> None:
     click.echo(message, err=True)
 
 
-def write_output(path, text: str) -> None:
-    """Atomic write of a text output file (temp file + rename)."""
+def write_output(path, text: str, field: str = "--output") -> None:
+    """Atomic write of a text output file (temp file + rename).
+
+    An unwritable path is bad input: InputError naming ``field`` (the option), exit 2.
+    """
     from fltune.fileio import atomic_write_text
     try:
         atomic_write_text(path, text)
     except OSError as exc:
-        raise InputError(f"cannot write the file ({exc.strerror or exc})", field="--output",
+        raise InputError(f"cannot write the file ({exc.strerror or exc})", field=field,
                          source=str(path)) from None

@@ -105,12 +105,7 @@ def command(robot_file, output, as_json, n_modes, strain_log, motor_log, microst
         data["identification"] = to_plain(report)
     if output:
         text = dump_json(data) if str(output).lower().endswith(".json") else dump_yaml(data)
-        try:
-            write_output(output, text)
-        except OSError as exc:   # unwritable path: bad input (exit 2), never a traceback
-            from fltune.errors import InputError
-            raise InputError(f"cannot write the file ({exc.strerror or exc})", field="--output",
-                             source=str(output)) from None
+        write_output(output, text)   # unwritable path: InputError naming --output (exit 2)
     if as_json:
         click.echo(dump_json(data), nl=False)
         return

@@ -161,12 +161,7 @@ def command(model_file, kind, output, snr_db, offset, drift, duration, sample_ra
 
 def _write(path, text: str, option: str) -> None:
     """Atomic write; an unwritable path is bad input (exit 2), not a traceback."""
-    from fltune.errors import InputError
-    try:
-        write_output(path, text)
-    except OSError as exc:
-        raise InputError(f"cannot write the file ({exc.strerror or exc})", field=option,
-                         source=str(path)) from None
+    write_output(path, text, field=option)
 
 
 def _no_rate(sample_rate):
