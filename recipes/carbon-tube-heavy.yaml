@@ -49,13 +49,36 @@ gravity: 9.81
 boundary: clamped
 
 controller:
+  # Rigid inertia J = 1.462 kg m^2 at the nominal 0.5 kg tool (hub 0.004 + rotor 9e-5 * 100^2 = 0.904,
+  # tube rho A L^3/3 = 0.057, tool M L^2 + J = 0.5005), gravity torque 5.75 N m (nominal) and
+  # 10.65 N m (1 kg). Encoder resolution 2 pi/(16384*100) = 3.8e-6 rad.
   sample_rate: 2000            # Hz
-  torque_limit: 25.0           # F, N m
-  velocity_limit: 2.0          # V, rad/s
-  time_constant: 0.08          # H, s
-  pid: {kp: 600, ki: 60, kd: 25}
-  strain_gain: -2000           # K_s, (rad/s) per unit strain; the sign follows the strain
-                               # convention of fltune/robot.py (any sign is accepted)
+  torque_limit: 25.0           # F, N m: F + 10.65 N m gravity stays inside the 40 N m actuator
+  velocity_limit: 3.0          # V, rad/s (joint.max_speed 4 rad/s)
+    # V = 3 rather than 2: the 0.5-1 kg tool on the tube rings at 12-19 Hz when the arm stops
+    # accelerating at the bound, adding ~0.13 rad/s to the joint speed whatever V is (a/omega_1,
+    # a = F/J); at V = 2 that is 6.5 % (verify: 2.14 rad/s after the large push, > 1.05 V), at V = 3
+    # it is 4.5 % (3.135 rad/s, limit 3.15). The margin is thin: the tool's first mode is the limit.
+  time_constant: 0.3           # H, s: deceleration budget H >= V J/(F - tau_g) = 0.23 s at the
+                               # nominal tool (at 1 kg, J = 1.96 kg m^2: 0.41 s, so recoveries from
+                               # errors beyond V H = 0.9 rad may overshoot with the heaviest tool;
+                               # verify's collision and push run at the nominal one). H = 0.08 s
+                               # asked V/H = 25 rad/s^2 of an arm that has 13: the joint overshot the final angle by
+                               # 0.157 rad after the collision release. Larger H slows settling
+                               # (H = 0.35 s: 5.8 mm tip error 1.5 s after a move, limit 5 mm).
+  pid: {kp: 600, ki: 60, kd: 200}
+    # kp: joint natural frequency sqrt(kp/J) = 3.2 Hz, a factor ~3.8 below the lowest first mode
+    #   (~12 Hz at 1 kg); a saturated coupling lags the proxy by F/kp = 0.04 rad << V H = 0.9 rad.
+    # kd: coupling damping ratio (kd + b)/(2 sqrt(kp J)) = 3.4, so the rigid joint speed peaks at
+    #   1.02 V after a proxy velocity step (checks.joint_speed_peak_ratio_rigid; kd = 25 gave 1.34:
+    #   2.47 rad/s at V = 2). Cost: one encoder count through the derivative is kd/T * 3.8e-6 rad
+    #   = 1.5 N m = 6 % of F. ki: integral time kp/ki = 10 s, for the gravity-compensation error of
+    #   a tool other than the nominal one (up to 4.9 N m over the mass range).
+  strain_gain: 1150            # K_s, (rad/s) per unit strain: design's damping-optimal proposal for
+                               # these gains (first mode 0.11 -> 0.28 nominal). Reported and checked
+                               # by design, used only with --keep-strain-gain. The sign follows the
+                               # strain convention of fltune/robot.py (it depends on the PID: with
+                               # kd = 25 the optimum was negative).
 
 requirements:
   tip_error_m: 0.005

@@ -231,3 +231,34 @@ def test_recipe_model_static_deflection_closed_form(n, bound):
     res = simulate(model, ConstantTorque(0.0), Scenario(duration_s=1.5, reference=0.0, initial_eta="zero",
                    sensors=SensorOptions(quantise_encoder=False)), method="reference")
     assert abs(-res.tip_deflection[-1] / exact - 1) < bound
+
+
+def test_tip_impact_speeds_up_a_light_hub_and_balances_angular_momentum():
+    # A free joint (no torque, no gravity, no damping) moving at 2 rad/s hits a stop at the tip.
+    # Reference (Lagrange, independent of the integrator): T does not depend on theta and there is no
+    # potential in theta, so the angular momentum about the hub p = (m_rr0 + eta'M_w eta) theta_t +
+    # m_rf'eta_t changes only by the contact moment: p(t) = p(0) - x_c int F dt. With a hub light
+    # against the link (2e-4 vs 4.5e-3 kg m^2) the stopped tip makes the link pivot near the tip and
+    # the HUB speeds up (measured 6.3 rad/s) while p falls; with a heavy hub it barely changes. This is
+    # why verify's collision speed check excludes the contact phase (fltune.verify.evaluate.free_joint_speed).
+    from scipy.integrate import cumulative_trapezoid
+    from fltune.sim.dynamics import plant_params
+    peaks = {}
+    for hub in (2e-4, 2e-2):
+        model = cantilever_model(3, hub=hub, gravity=0.0, zeta=0.0)
+        ob = Obstacle(angle_rad=0.2, position_m=0.5, stiffness_n_m=2e3, damping_n_s_m=0.0)
+        scen = Scenario(duration_s=0.4, reference=0.0, obstacles=(ob,), initial_theta_dot_rad_s=2.0,
+                        initial_eta="zero")
+        res = simulate(model, ConstantTorque(0.0, sample_rate_hz=10000.0), scen, method="reference")
+        pp = plant_params(model)
+        eta, etad = np.asarray(res.eta), np.asarray(res.eta_dot)
+        p = (pp.m_rr0 + np.einsum("ki,ij,kj->k", eta, pp.M_w, eta)) * res.theta_dot + etad @ pp.m_rf
+        f = np.asarray(res.contact_force)
+        ref = p[0] - 0.5 * cumulative_trapezoid(f, res.t, initial=0.0)
+        assert np.max(np.abs(p - ref)) < 2e-3 * abs(p[0])           # measured 2.6e-4, 5.3e-5
+        assert p[-1] < 0.0                                          # it bounced back
+        on = f > 0.0
+        assert np.max(np.abs(res.theta_dot[: int(np.argmax(on))] - 2.0)) < 1e-9   # free before contact
+        peaks[hub] = float(np.max(res.theta_dot[on]))
+    assert peaks[2e-4] > 2.5 * 2.0          # light hub: impact transient far above the approach speed
+    assert peaks[2e-2] < 1.1 * 2.0          # heavy hub: hardly any

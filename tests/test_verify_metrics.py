@@ -222,3 +222,16 @@ def test_progress_bar_counts_and_stays_quiet_when_disabled(capsys):
         {"tip_error_m": 0.001, "max_contact_force_n": None}
     with pytest.raises(InputError):
         parse_requirements(["tip_error_m"])
+
+
+def test_collision_speed_check_excludes_only_the_contact_phase():
+    # approach at 2 rad/s, an impact spike of 5 rad/s while in contact, recovery back at -2.1 rad/s
+    from fltune.verify.evaluate import free_joint_speed
+    t = np.arange(0, 6, DT)
+    v = np.where(t < 1.0, 2.0 * np.clip(t / 0.5, 0, 1), 0.0)
+    v = np.where((t >= 1.0) & (t < 1.02), 5.0, v)           # in contact (first contact at 1.0 s)
+    v = np.where((t >= 3.0) & (t < 4.0), -2.1 * np.sin(np.pi * (t - 3.0)), v)   # released at 3.0 s
+    assert free_joint_speed(t, v, 1.0, 3.0) == pytest.approx(2.1, abs=1e-5)
+    assert free_joint_speed(t, v, math.nan, 3.0) == pytest.approx(5.0)          # no contact: whole run
+    v2 = np.where((t >= 3.0) & (t < 3.01), 7.0, v)                               # a spike after the release counts
+    assert free_joint_speed(t, v2, 1.0, 3.0) == pytest.approx(7.0)

@@ -12,7 +12,7 @@ import numpy as np
 
 from . import metrics as M
 
-__all__ = ["free_motion_metrics", "collision_metrics", "human_push_metrics", "robustness_metrics",
+__all__ = ["free_motion_metrics", "collision_metrics", "free_joint_speed", "human_push_metrics", "robustness_metrics",
            "final_value", "SERIES_FIELDS", "series_of"]
 
 #: SimResult arrays kept for plots and the report.
@@ -42,6 +42,33 @@ def _finite(res) -> bool:
 def _proxy_speed(res) -> float:
     pv = getattr(res, "signals", {}).get("proxy_velocity") if hasattr(res, "signals") else None
     return M.max_abs(pv) if pv is not None else math.nan
+
+
+def free_joint_speed(t, theta_dot, first_contact_s: float, t_release_s: float) -> float:
+    """Max joint speed outside the contact phase: before the first contact and from the release on, rad/s.
+
+    This is the speed the velocity bound V governs in the collision scenario (the approach and the
+    recovery). From the first touch of the load cell to the release the joint speed is not the
+    controller's: when the tip is stopped by a stiff stop, a link whose hub is light compared with
+    the link pivots about a point near the tip and the hub speeds up for a few milliseconds (on the
+    steel-strip recipe 2.50 rad/s, 17 ms after the impact, while the approach ran at V = 2 rad/s and
+    the proxy at 2.06 rad/s). No torque-limited controller can prevent that transient, so it is
+    reported (``max_joint_velocity_rad_s``) but not checked against V. Without contact the whole run
+    counts.
+
+    Parameters
+    ----------
+    t, theta_dot : arrays, s and rad/s.
+    first_contact_s : first instant with a positive contact force, s (NaN: no contact).
+    t_release_s : removal of the obstacle, s.
+    """
+    t = np.asarray(t, dtype=float)
+    v = np.asarray(theta_dot, dtype=float)
+    if math.isfinite(first_contact_s):
+        free = (t < first_contact_s - 1e-12) | (t >= t_release_s - 1e-12)
+    else:
+        free = np.ones(t.shape, dtype=bool)
+    return M.max_abs(v, free)
 
 
 def free_motion_metrics(res, meta: dict, tip_band_m: float) -> dict:
@@ -102,7 +129,9 @@ def collision_metrics(res, meta: dict, band_rad: float) -> dict:
     ``recovery_overshoot_rad``, ``max_recovery_velocity_rad_s``, ``recovery_oscillations``,
     ``recovery_settling_time_s``, ``recovery_max_v_c_rad_s`` (max |v_c| after the release),
     ``recovery_saturated_fraction`` (share of samples after the release with the VB torque at its
-    limit); ``max_joint_velocity_rad_s`` (whole run), ``peak_torque_nm``.
+    limit); ``max_joint_velocity_rad_s`` (whole run, impact transient included),
+    ``max_free_joint_velocity_rad_s`` (the checked speed: max |theta_dot| before the first contact and
+    from the release on, see :func:`free_joint_speed`), ``peak_torque_nm``.
     """
     t = res.t
     tr = float(meta["t_release_s"])
@@ -122,6 +151,7 @@ def collision_metrics(res, meta: dict, band_rad: float) -> dict:
         "first_contact_s": cm["first_contact_s"],
         "impact_velocity_rad_s": float(abs(res.theta_dot[k_imp])) if k_imp is not None else math.nan,
         "max_approach_velocity_rad_s": M.max_abs(res.theta_dot, during),
+        "max_free_joint_velocity_rad_s": free_joint_speed(t, res.theta_dot, cm["first_contact_s"], tr),
         "max_proxy_velocity_rad_s": _proxy_speed(res),
         "contact_strain_max": M.max_abs(res.strain_true, during & (res.contact_force > 0)),
         "contact_strain_static": float(np.mean(np.abs(res.strain_true[late]))) if late.any() else math.nan,

@@ -329,8 +329,9 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
         checks.append(check_true(f"free_motion.{fl}.finite", m["finite"], "simulation stayed finite"))
     if "collision" in scen_out:
         m = scen_out["collision"][fl]
-        add_max(f"collision.{fl}.max_joint_velocity_rad_s", m["max_joint_velocity_rad_s"], vlim, "rad/s",
-                "approach and recovery")
+        add_max(f"collision.{fl}.max_joint_velocity_rad_s", m["max_free_joint_velocity_rad_s"], vlim, "rad/s",
+                "approach (before the first contact) and recovery (from the release); the impact "
+                f"transient in contact ({m['max_joint_velocity_rad_s']:.3g} rad/s over the whole run) is reported, not checked")
         add_max(f"collision.{fl}.recovery_overshoot_rad", m["recovery_overshoot_rad"], "recovery_overshoot_rad",
                 "rad", "past the final angle after the release")
         add_max(f"collision.{fl}.peak_contact_force_n", m["peak_contact_force_n"], "max_contact_force_n", "N",
