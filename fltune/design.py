@@ -179,28 +179,19 @@ def _payload_masses(robot, points: int) -> list[float]:
 
 
 def _models_for_payloads(model, masses, n_modes):
+    """The model at each payload mass: the nominal one as given, the others rebuilt from its robot.
+
+    A measured calibration (``fltune identify --strain-log``) is already in ``model.robot`` (the
+    effective bending stiffness and the measured damping ratios), so a rebuild carries it over; it
+    must not be applied a second time (``fltune verify`` rebuilds its plants the same way).
+    """
     from fltune.model import build_model
-    import dataclasses
 
     out = []
     m0 = float(model.robot.payload.mass_kg)
-    base = list(model.basis)
+    n = max(len(model.basis), n_modes or 0)
     for m in masses:
-        if m == m0:
-            out.append(model)
-            continue
-        mm = build_model(model.robot.with_payload_mass(m), n_modes=max(len(base), n_modes or 0))
-        # carry a measured calibration over as a frequency ratio and measured damping
-        modes = list(mm.basis)
-        for j, bm in enumerate(base[: len(modes)]):
-            if getattr(bm, "source", "geometry") == "measured" and getattr(bm, "geometry_frequency_hz", None):
-                ratio = bm.frequency_hz / bm.geometry_frequency_hz
-                modes[j] = dataclasses.replace(modes[j], omega_rad_s=modes[j].omega_rad_s * ratio,
-                                               frequency_hz=modes[j].frequency_hz * ratio,
-                                               damping_ratio=bm.damping_ratio)
-        mm = dataclasses.replace(mm, clamped_modes=tuple(modes)) if mm.clamped_modes else \
-            dataclasses.replace(mm, modes=tuple(modes))
-        out.append(mm)
+        out.append(model if m == m0 else build_model(model.robot.with_payload_mass(m), n_modes=n))
     return out
 
 

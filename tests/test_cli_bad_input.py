@@ -300,3 +300,29 @@ def test_design_unlimited_actuator_writes_no_nan(tmp_path):
     assert p["checks"]["velocity_headroom_rad_s"] == float("inf")
     assert p["checks"]["torque_headroom_nm"] == float("inf")
     assert ".nan" not in out.read_text()
+
+
+# --- unwritable outputs of the long-running commands: exit 2, one line, before any work ---------
+
+@pytest.mark.parametrize("args", [
+    ["tune", "--out", "/proc/fltune-out"],
+    ["verify", "PARAMS", "--report", "/proc/fltune-report"],
+    ["export", "PARAMS", "--format", "yaml", "-o", "/proc/fltune.yaml"],
+])
+def test_unwritable_output_of_tune_verify_export(args, tmp_path):
+    from click.testing import CliRunner
+
+    from fltune.cli.main import main
+
+    if "PARAMS" in args:  # a valid parameter set (quick design), so that only the output is bad
+        res = CliRunner().invoke(main, ["design", str(PAPER), "--no-circle", "--payload-points", "1",
+                                        "-o", str(tmp_path / "p.yaml")])
+        assert res.exit_code == 0, res.output
+        params = tmp_path / "p.yaml"
+        args = [str(params) if a == "PARAMS" else a for a in args]
+    res = CliRunner().invoke(main, args)
+    text = res.output
+    assert res.exit_code == 2, text
+    assert "Traceback" not in text
+    lines = [ln for ln in text.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("fltune: error: /proc/fltune"), lines

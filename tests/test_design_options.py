@@ -65,3 +65,26 @@ def test_pid_rule_used_without_robot_pid_keeps_bandwidth_below_first_mode(model)
     J = model.rigid.inertia_kg_m2
     assert math.sqrt(vb["kp"] / (3 * J)) < 2 * math.pi * p["per_payload"][0]["first_mode_hz"] / 4
     assert p["margins"]["joint_loop"]["gm_db"] > 6 and p["margins"]["joint_loop"]["pm_deg"] > 30
+
+
+def test_calibrated_model_is_not_recalibrated_at_other_payloads():
+    """A model calibrated on a measurement carries E_eff in its robot: the off-nominal payload
+    models design uses must equal a fresh build of that robot (regression: the measured/geometry
+    frequency ratio used to be applied a second time)."""
+    import dataclasses
+
+    from fltune.design import _models_for_payloads
+    from fltune.model import build_model
+    from fltune.robot import load_robot
+
+    robot = load_robot(Path(__file__).resolve().parents[1] / "recipes" / "paper-al-beam.yaml")
+    geometry = build_model(robot)
+    stiff = dataclasses.replace(robot, link=dataclasses.replace(
+        robot.link, youngs_modulus_pa=1.21 * robot.link.youngs_modulus_pa))
+    calibrated = build_model(stiff)
+    marked = tuple(dataclasses.replace(m, source="measured", geometry_frequency_hz=g.frequency_hz)
+                   for m, g in zip(calibrated.basis, geometry.basis))
+    calibrated = dataclasses.replace(calibrated, modes=marked, clamped_modes=marked)
+    for m, mm in zip((0.0, 0.05), _models_for_payloads(calibrated, [0.0, 0.05], None)):
+        truth = build_model(stiff.with_payload_mass(m))
+        assert mm.basis[0].frequency_hz == pytest.approx(truth.basis[0].frequency_hz, rel=1e-12)

@@ -13,7 +13,7 @@ import click
 
 from fltune.errors import FltuneError, InfeasibleError, InputError
 
-__all__ = ["handle_errors", "echo_err", "write_output"]
+__all__ = ["handle_errors", "echo_err", "write_output", "ensure_output_dir"]
 
 
 class FltuneClickError(click.ClickException):
@@ -31,10 +31,12 @@ def handle_errors(func):
     def wrapper(*args, **kwargs):
         try:
             return func(*args, **kwargs)
-        except (InputError, InfeasibleError) as exc:
+        except FltuneError as exc:   # InputError, InfeasibleError, ...
             raise FltuneClickError(str(exc)) from None
-        except FltuneError as exc:
-            raise FltuneClickError(str(exc)) from None
+        except OSError as exc:       # an unwritable/unreadable path the command did not name itself
+            where = f"{exc.filename}: " if exc.filename else ""
+            raise FltuneClickError(f"{where}cannot write or read the file ({exc.strerror or exc})") \
+                from None
     return wrapper
 
 
@@ -53,4 +55,18 @@ def write_output(path, text: str, field: str = "--output") -> None:
         atomic_write_text(path, text)
     except OSError as exc:
         raise InputError(f"cannot write the file ({exc.strerror or exc})", field=field,
+                         source=str(path)) from None
+
+
+def ensure_output_dir(path, field: str) -> None:
+    """Create ``path`` and prove it is writable before a long computation (InputError otherwise)."""
+    import tempfile
+    from pathlib import Path
+
+    try:
+        Path(path).mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=path):
+            pass
+    except OSError as exc:
+        raise InputError(f"cannot write into this directory ({exc.strerror or exc})", field=field,
                          source=str(path)) from None

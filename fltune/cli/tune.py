@@ -19,7 +19,7 @@ from pathlib import Path
 
 import click
 
-from fltune.cli.common import echo_err, handle_errors
+from fltune.cli.common import echo_err, ensure_output_dir, handle_errors
 
 DEFAULT_RECIPE = "paper-al-beam.yaml"
 
@@ -61,6 +61,7 @@ def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, time_sc
 
     path = Path(robot_file) if robot_file else bundled_recipe()
     out = Path(out_dir)
+    ensure_output_dir(out, "--out")
     t0 = time.perf_counter()
     timings = {}
     robot = load_robot(path)

@@ -10,7 +10,7 @@ import sys
 
 import click
 
-from fltune.cli.common import echo_err, handle_errors
+from fltune.cli.common import echo_err, handle_errors, ensure_output_dir
 
 SCENARIOS = ("free_motion", "collision", "human_push", "robustness")
 
@@ -107,6 +107,8 @@ def command(params_file, scenarios, report_dir, as_json, monte_carlo, jobs, seed
 
     overrides = parse_requirements(require)
     params = load_params(params_file)
+    if report_dir:
+        ensure_output_dir(report_dir, "--report")
     bar = Progress(enabled=(not as_json) and sys.stderr.isatty())
     result = run_verify(params, scenarios=list(scenarios) or None, monte_carlo=monte_carlo, jobs=jobs,
                         seed=seed, report_dir=report_dir, progress=bar, time_scale=time_scale,
