@@ -18,7 +18,7 @@ from fltune.errors import InfeasibleError, InputError
 __all__ = ["PARAMS_SCHEMA", "DEFAULT_OPTIONS", "design_parameters", "design", "DesignResult",
            "load_params", "pid_rule"]
 
-PARAMS_SCHEMA = "fltune-params/1"
+from fltune.params import PARAMS_SCHEMA  # noqa: E402  (one definition)
 
 DEFAULT_OPTIONS: dict = {
     "order": 2,                   # band-pass order (even; 2 = one biquad)
@@ -229,7 +229,7 @@ class DesignResult:
 
 
 def design_parameters(model, **options) -> dict:
-    """Model -> the PARAMS dict (every contract key of contracts.md plus margins, poles, certificates,
+    """Model -> the PARAMS dict (every contract key of docs/contracts.md plus margins, poles, certificates,
     per-payload tables, warnings, the embedded model dict, fltune_version, input_hash).
 
     Parameters

@@ -291,7 +291,7 @@ class ControllerParams:
 
     # ------------------------------------------------------------------ conversion
     def to_dict(self) -> dict[str, Any]:
-        """The runtime subset of the PARAMS layout (contracts.md), plain Python types.
+        """The runtime subset of the PARAMS layout (docs/contracts.md), plain Python types.
 
         ``from_design_dict(p.to_dict()) == p``. Infinite values stay ``float('inf')``; JSON writers
         turn them into the string ``"inf"``.
@@ -321,7 +321,7 @@ class ControllerParams:
         Parameters
         ----------
         d : dict
-            The PARAMS dict of contracts.md. Required: ``sample_rate_hz``,
+            The PARAMS dict of docs/contracts.md. Required: ``sample_rate_hz``,
             ``vbpsmc.{kp, ki, kd, torque_limit, velocity_limit, time_constant}``,
             ``gravity_compensation_nm``, ``actuator.peak_torque_nm``. Optional:
             ``strain_feedback.gain`` (default 0; then ``filter.sos`` is required when non-zero),

@@ -8,16 +8,12 @@ from fltune.cli.common import echo_err, handle_errors
 
 _DEFAULT_NAMES = {"yaml": "fltune_params.yaml", "json": "fltune_params.json",
                   "ros2": "fltune_params_ros2.yaml", "c": "fltune_c"}
-_VARIANTS = ("fl-vb-psmc", "vb-psmc-no-deflection", "vb-psmc", "psmc", "pd-sat", "pid")
+from fltune.control.factory import CONTROLLER_NAMES as _VARIANTS  # noqa: E402  (light: no numpy)
 
 
 def _load_params(path: str) -> dict:
-    try:
-        from fltune.design import load_params
-        return load_params(path)
-    except (ImportError, NotImplementedError):
-        from fltune.fileio import read_yaml
-        return read_yaml(path)
+    from fltune.design import load_params
+    return load_params(path)
 
 
 @click.command("export")

@@ -23,8 +23,8 @@ __all__ = ["RUNTIME_SCHEMA_VERSION", "PARAMS_SCHEMA", "CONTROLLER_VARIANTS", "ru
            "render_yaml", "render_json", "cmsis_from_scipy_sos", "table_is_uniform"]
 
 RUNTIME_SCHEMA_VERSION = 1
-PARAMS_SCHEMA = "fltune-params/1"
-CONTROLLER_VARIANTS = ("fl-vb-psmc", "vb-psmc-no-deflection", "vb-psmc", "psmc", "pd-sat", "pid")
+from fltune.control.factory import CONTROLLER_NAMES as CONTROLLER_VARIANTS  # noqa: E402
+from fltune.params import PARAMS_SCHEMA  # noqa: E402
 #: relative tolerance on the spacing of a deflection table for the C runtime's index arithmetic
 UNIFORM_RTOL = 1e-12
 
