@@ -432,9 +432,18 @@ def design(model, **options) -> DesignResult:
     mj = margins_from_response(Lj_resp, wj)
     Lj0 = joint_loop(pds[i_nom], kp, ki, kd, H, T=T, delay=bool(opt["delay"]))
     mj0 = margins_from_response(_response(Lj0, wj), wj)
-    if mj["gm_upper_db"] < 6 or mj["pm_deg"] < 30:
-        warnings.append(f"joint loop margins are poor: GM {mj['gm_upper_db']:.3g} dB, PM "
-                        f"{mj['pm_deg']:.3g} deg (want >= 6 dB, >= 30 deg): lower kp/kd")
+    # the same loop at every payload of the range: the worst margins are the ones to trust
+    mj_all = [mj if i == i_nom else margins_from_response(_response(
+        joint_loop(pd, kp, ki, kd, H, T=T, delay=bool(opt["delay"]), strain_feedback=sf_d), wj), wj)
+        for i, pd in enumerate(pds)]
+    i_gm = int(np.argmin([m["gm_upper_db"] for m in mj_all]))
+    i_pm = int(np.argmin([m["pm_deg"] for m in mj_all]))
+    mj_worst = {"gm_db": mj_all[i_gm]["gm_upper_db"], "gm_payload_mass_kg": masses[i_gm],
+                "pm_deg": mj_all[i_pm]["pm_deg"], "pm_payload_mass_kg": masses[i_pm]}
+    if mj_worst["gm_db"] < 6 or mj_worst["pm_deg"] < 30:
+        warnings.append(f"joint loop margins are poor: GM {mj_worst['gm_db']:.3g} dB (payload "
+                        f"{masses[i_gm]:g} kg), PM {mj_worst['pm_deg']:.3g} deg (payload "
+                        f"{masses[i_pm]:g} kg); want >= 6 dB, >= 30 deg: lower kp/kd")
 
     # --- circle criterion (continuous joint loop with the saturation) ----------------------------
     circle = None
@@ -554,6 +563,7 @@ def design(model, **options) -> DesignResult:
         "margins": {
             "joint_loop": {"gm_db": mj["gm_upper_db"], "gm_lower_db": mj["gm_lower_db"],
                            "pm_deg": mj["pm_deg"], "crossover_hz": mj["wgc_rad_s"] / (2 * math.pi)},
+            "joint_loop_worst_payload": mj_worst,
             "joint_loop_no_strain_feedback": {"gm_db": mj0["gm_upper_db"], "gm_lower_db": mj0["gm_lower_db"],
                                               "pm_deg": mj0["pm_deg"],
                                               "crossover_hz": mj0["wgc_rad_s"] / (2 * math.pi)},

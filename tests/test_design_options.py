@@ -88,3 +88,20 @@ def test_calibrated_model_is_not_recalibrated_at_other_payloads():
     for m, mm in zip((0.0, 0.05), _models_for_payloads(calibrated, [0.0, 0.05], None)):
         truth = build_model(stiff.with_payload_mass(m))
         assert mm.basis[0].frequency_hz == pytest.approx(truth.basis[0].frequency_hz, rel=1e-12)
+
+
+def test_worst_payload_joint_margins_match_verify_linear_analysis():
+    """design's worst-payload joint-loop margins against verify's own loop (python-control
+    evaluation on its own grid) at the payload design names."""
+    from fltune.design import design_parameters
+    from fltune.model import build_model
+    from fltune.robot import load_robot
+    from fltune.verify.linear_checks import loop_analysis
+
+    robot = load_robot(Path(__file__).resolve().parents[1] / "recipes" / "paper-al-beam.yaml")
+    params = design_parameters(build_model(robot), circle=False)
+    worst = params["margins"]["joint_loop_worst_payload"]
+    assert worst["pm_deg"] <= params["margins"]["joint_loop"]["pm_deg"] + 1e-9
+    m = build_model(robot.with_payload_mass(worst["pm_payload_mass_kg"]))
+    ref = loop_analysis(m, params)["joint_margins"]
+    assert worst["pm_deg"] == pytest.approx(ref["pm_deg"], abs=0.5)

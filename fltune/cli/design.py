@@ -80,6 +80,7 @@ def summary(p: dict) -> str:
     """Human summary table (stderr)."""
     sf, f, vb = p["strain_feedback"], p["filter"], p["vbpsmc"]
     mj = p["margins"]["joint_loop"]
+    mw = p["margins"].get("joint_loop_worst_payload", mj)
     lines = [
         f"fltune design: {p.get('name') or ''}  (sample rate {p['sample_rate_hz']:g} Hz)",
         f"  band-pass      {f['low_hz']:.3f} - {f['high_hz']:.3f} Hz, centre {f['center_hz']:.3f} Hz, "
@@ -91,7 +92,8 @@ def summary(p: dict) -> str:
         f"  first mode     zeta {sf['damping_ratio_open']:.4f} -> {sf['damping_ratio']:.4f} (nominal), "
         f"worst {sf['worst_damping_ratio']:.4f}",
         f"  PID            kp {vb['kp']:.4g}  ki {vb['ki']:.4g}  kd {vb['kd']:.4g}  ({vb['pid_source']})",
-        f"  joint loop     GM {mj['gm_db']:.3g} dB, PM {mj['pm_deg']:.3g} deg",
+        f"  joint loop     GM {mj['gm_db']:.3g} dB, PM {mj['pm_deg']:.3g} deg (nominal payload); "
+        f"worst over the payload range GM {mw['gm_db']:.3g} dB, PM {mw['pm_deg']:.3g} deg",
         "  payload kg   f1 Hz    zeta0    zeta     GM dB   PM deg   |v_c| rad/s",
     ]
     for r in p["per_payload"]:
