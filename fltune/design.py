@@ -19,6 +19,8 @@ __all__ = ["PARAMS_SCHEMA", "DEFAULT_OPTIONS", "design_parameters", "design", "D
            "load_params", "pid_rule"]
 
 from fltune.params import PARAMS_SCHEMA  # noqa: E402  (one definition)
+# re-exported: the reader moved to fltune.params (export/verify need not import design to read a file)
+from fltune.params import load_params, _decode_nonfinite as _json_inf  # noqa: E402,F401
 
 DEFAULT_OPTIONS: dict = {
     "order": 2,                   # band-pass order (even; 2 = one biquad)
@@ -599,57 +601,14 @@ def _poles_table(case, K):
     return {"discrete_equivalent_s_plane": rows}
 
 
-def load_params(path) -> dict:
-    """Read a PARAMS.yaml (or .json) written by ``fltune design``; validate the schema key.
-
-    Raises InputError (file named) when the schema is missing or different, or required keys lack.
-    """
-    from pathlib import Path
-    from fltune.fileio import read_yaml
-
-    p = Path(path)
-    if p.suffix.lower() == ".json":
-        import json
-        try:
-            data = json.loads(p.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise InputError("file not found", source=str(path)) from None
-        except (OSError, ValueError) as exc:
-            raise InputError(f"not valid JSON ({exc})", source=str(path)) from None
-        if not isinstance(data, dict):
-            raise InputError("must be a JSON object at the top level", source=str(path))
-        data = _json_inf(data)
-    else:
-        data = read_yaml(p)
-    if data.get("schema") != PARAMS_SCHEMA:
-        raise InputError(f"must be {PARAMS_SCHEMA!r} (a file written by fltune design), got "
-                         f"{data.get('schema')!r}", field="schema", source=str(path))
-    for key in ("sample_rate_hz", "filter", "strain_feedback", "vbpsmc", "gravity_compensation_nm",
-                "actuator", "model"):
-        if key not in data:
-            raise InputError("missing (required in a parameter set)", field=key, source=str(path))
-    return data
-
-
-def _json_inf(o):
-    if isinstance(o, dict):
-        return {k: _json_inf(v) for k, v in o.items()}
-    if isinstance(o, list):
-        return [_json_inf(v) for v in o]
-    if isinstance(o, str) and o in ("inf", "-inf", "nan"):
-        return float(o)
-    return o
-
-
 def write_plots(result: DesignResult, out_dir) -> list:
     """PNG plots of a design (matplotlib, Agg): root locus with the chosen K_s, worst-case damping vs
     K_s, Bode of the filter and of the strain loop with margins, offset map. Returns the paths."""
     from pathlib import Path
-    import io
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from fltune.fileio import atomic_write_bytes
+    from fltune.plotting import save_png
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -659,12 +618,7 @@ def write_plots(result: DesignResult, out_dir) -> list:
     paths = []
 
     def save(fig, name):
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=110, metadata={"Software": None})
-        plt.close(fig)
-        path = out / name
-        atomic_write_bytes(path, buf.getvalue())
-        paths.append(path)
+        paths.append(save_png(fig, out / name, dpi=110))
 
     # root locus (continuous equivalent of the discrete design loop) for each payload
     fig, ax = plt.subplots(figsize=(7, 5))

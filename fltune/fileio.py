@@ -17,7 +17,92 @@ from typing import Any
 from fltune.errors import InputError
 
 __all__ = ["read_yaml", "atomic_write_text", "atomic_write_bytes", "dump_yaml", "dump_json",
-           "canonical_hash", "to_plain"]
+           "canonical_hash", "to_plain", "nonfinite_from_text", "parse_float", "format_float"]
+
+#: Text spellings of non-finite numbers accepted in parameter/model/runtime files (case-insensitive,
+#: surrounding blanks ignored): YAML's ``.inf``/``.nan``, JSON writers' ``"inf"``/``"nan"``, Python's
+#: ``"infinity"``.
+_POS_INF_TEXT = frozenset({"inf", "+inf", ".inf", "+.inf", "infinity", "+infinity"})
+_NEG_INF_TEXT = frozenset({"-inf", "-.inf", "-infinity"})
+_NAN_TEXT = frozenset({"nan", ".nan", "+nan", "-nan"})
+
+
+def nonfinite_from_text(value: Any) -> float | None:
+    """``inf``/``-inf``/``nan`` for a string spelling a non-finite number, else None.
+
+    Parameters
+    ----------
+    value : Any
+        Candidate; only strings are recognised (``"inf"``, ``".inf"``, ``"+inf"``, ``"infinity"``,
+        ``"-inf"``, ``"-.inf"``, ``"nan"``, ``".nan"``, any case).
+
+    Returns
+    -------
+    float or None
+    """
+    if not isinstance(value, str):
+        return None
+    t = value.strip().lower()
+    if t in _POS_INF_TEXT:
+        return math.inf
+    if t in _NEG_INF_TEXT:
+        return -math.inf
+    if t in _NAN_TEXT:
+        return math.nan
+    return None
+
+
+def parse_float(value: Any, key: str, source: str = "<dict>", *, allow_inf: bool = False,
+                allow_neg_inf: bool = False) -> float:
+    """Convert a file number (YAML/JSON value) to float, with the non-finite spellings of
+    :func:`nonfinite_from_text`.
+
+    Parameters
+    ----------
+    value : int, float or str
+        The value; ``float('inf')`` (YAML ``.inf``) and the strings ``"inf"``/``".inf"`` are accepted
+        when ``allow_inf`` is true.
+    key : str
+        Dotted key, for the error message.
+    source : str
+        File name, for the error message.
+    allow_inf : bool
+        Whether ``+inf`` is a legal value.
+    allow_neg_inf : bool
+        Whether ``-inf`` is a legal value too.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InputError
+        Not a number, NaN, or infinite where infinity is not allowed.
+    """
+    if isinstance(value, bool) or value is None:
+        raise InputError(f"must be a number, got {value!r}", field=key, source=source)
+    special = nonfinite_from_text(value)
+    if special is not None:
+        x = special
+    else:
+        try:
+            x = float(value)
+        except (TypeError, ValueError):
+            raise InputError(f"must be a number, got {value!r}", field=key, source=source) from None
+    if math.isnan(x) or (math.isinf(x) and not (allow_inf and (x > 0 or allow_neg_inf))):
+        what = "a finite number or inf" if allow_inf else "a finite number"
+        raise InputError(f"must be {what}, got {value!r}", field=key, source=source)
+    return x
+
+
+def format_float(x: float) -> str:
+    """Round-trip text of a float: ``repr`` for finite values, ``"inf"``/``"-inf"``/``"nan"`` else."""
+    if math.isnan(x):
+        return "nan"
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    return repr(x)
 
 
 def read_yaml(path) -> dict[str, Any]:

@@ -32,6 +32,8 @@ from typing import Any
 
 import numpy as np
 
+from fltune.fileio import nonfinite_from_text
+
 __all__ = ["Mode", "RigidBody", "GravityDeflection", "Model", "build_model", "load_model",
            "MODEL_SCHEMA", "input_hash_of", "CURVATURE_NODE_RATIO", "FE_ELEMENTS",
            "SHAPE_SAMPLES"]
@@ -438,8 +440,9 @@ def _take(cls, d: Any, source: str, path: str, tuples: tuple[str, ...] = ()):
         elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
             raise _fail(source, f"{path}.{f.name}", "missing (not a model written by fltune identify?)")
     for k, v in kwargs.items():
-        if isinstance(v, str) and v in ("inf", "-inf", "nan"):   # JSON non-finite floats
-            kwargs[k] = float(v)
+        x = nonfinite_from_text(v)                  # JSON non-finite floats ("inf", "nan", ...)
+        if x is not None:
+            kwargs[k] = x
     for f in dataclasses.fields(cls):
         if f.name in kwargs and f.name not in tuples:
             kwargs[f.name] = _check_number(kwargs[f.name], f, source, f"{path}.{f.name}")

@@ -22,9 +22,10 @@ from typing import Any
 import numpy as np
 
 from fltune.errors import InputError
+from fltune.fileio import _POS_INF_TEXT, nonfinite_from_text, parse_float
 
 __all__ = ["ControllerParams", "PARAMS_SCHEMA", "DEFLECTION_MODES", "DEFAULT_BAND_FACTOR",
-           "DEFAULT_HUMAN_BAND_HZ", "default_bandpass_edges", "parse_float"]
+           "DEFAULT_HUMAN_BAND_HZ", "default_bandpass_edges", "parse_float", "load_params"]
 
 PARAMS_SCHEMA = "fltune-params/1"
 DEFLECTION_MODES = ("table", "first-order", "off")
@@ -36,51 +37,71 @@ DEFAULT_BAND_FACTOR = 1.5
 #: stays at or above it so that hand pushes are not fed back as vibration.
 DEFAULT_HUMAN_BAND_HZ = 2.3
 
-_INF_STRINGS = {"inf", "+inf", ".inf", "+.inf", "infinity", "+infinity"}
+# One non-finite-number parser for every file reader (see :mod:`fltune.fileio`); kept importable
+# here, where it first lived.
+_INF_STRINGS = _POS_INF_TEXT
 
 
-def parse_float(value: Any, key: str, source: str = "<dict>", *, allow_inf: bool = False) -> float:
-    """Convert a parameter-file number to float.
+#: top-level keys every design parameter set carries (checked by :func:`load_params`)
+_REQUIRED_PARAMS_KEYS = ("sample_rate_hz", "filter", "strain_feedback", "vbpsmc",
+                         "gravity_compensation_nm", "actuator", "model")
+
+
+def load_params(path) -> dict:
+    """Read a PARAMS.yaml (or .json) written by ``fltune design``; validate the schema key.
 
     Parameters
     ----------
-    value : int, float or str
-        The value; ``float('inf')`` (YAML ``.inf``) and the JSON strings ``"inf"``/``".inf"`` are
-        accepted when ``allow_inf`` is true.
-    key : str
-        Dotted key, for the error message.
-    source : str
-        File name, for the error message.
-    allow_inf : bool
-        Whether ``+inf`` is a legal value.
+    path : str or Path
+        ``.json`` is read as JSON (non-finite values as the strings ``"inf"``/``"nan"``, see
+        :func:`fltune.fileio.nonfinite_from_text`); anything else with :func:`fltune.fileio.read_yaml`.
 
     Returns
     -------
-    float
+    dict
+        The parameter set (schema ``fltune-params/1``).
 
     Raises
     ------
     InputError
-        Not a number, NaN, or infinite where infinity is not allowed.
+        File named: unreadable, not a mapping, schema missing or different, required keys lacking.
     """
-    if isinstance(value, bool) or value is None:
-        raise InputError(f"must be a number, got {value!r}", field=key, source=source)
-    if isinstance(value, str):
-        if value.strip().lower() in _INF_STRINGS:
-            value = math.inf
-        else:
-            try:
-                value = float(value)
-            except ValueError:
-                raise InputError(f"must be a number, got {value!r}", field=key, source=source) from None
+    from pathlib import Path
+    from fltune.fileio import read_yaml
+
+    p = Path(path)
+    data = _read_json_mapping(p, str(path)) if p.suffix.lower() == ".json" else read_yaml(p)
+    if data.get("schema") != PARAMS_SCHEMA:
+        raise InputError(f"must be {PARAMS_SCHEMA!r} (a file written by fltune design), got "
+                         f"{data.get('schema')!r}", field="schema", source=str(path))
+    for key in _REQUIRED_PARAMS_KEYS:
+        if key not in data:
+            raise InputError("missing (required in a parameter set)", field=key, source=str(path))
+    return data
+
+
+def _read_json_mapping(p, source: str) -> dict:
+    """A JSON object from file ``p``, non-finite strings decoded; InputError naming the file."""
+    import json
     try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"must be a number, got {value!r}", field=key, source=source) from None
-    if math.isnan(x) or (math.isinf(x) and not (allow_inf and x > 0)):
-        what = "a finite number or inf" if allow_inf else "a finite number"
-        raise InputError(f"must be {what}, got {value!r}", field=key, source=source)
-    return x
+        data = json.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError("file not found", source=source) from None
+    except (OSError, ValueError) as exc:
+        raise InputError(f"not valid JSON ({exc})", source=source) from None
+    if not isinstance(data, dict):
+        raise InputError("must be a JSON object at the top level", source=source)
+    return _decode_nonfinite(data)
+
+
+def _decode_nonfinite(o):
+    """Copy of a JSON tree with the non-finite strings (``"inf"``, ``"-inf"``, ``"nan"``, ...) as floats."""
+    if isinstance(o, dict):
+        return {k: _decode_nonfinite(v) for k, v in o.items()}
+    if isinstance(o, list):
+        return [_decode_nonfinite(v) for v in o]
+    x = nonfinite_from_text(o)
+    return o if x is None else x
 
 
 def _get(d: dict, dotted: str, source: str, default: Any = ...) -> Any:

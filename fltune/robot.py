@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from fltune.errors import InputError
+from fltune.fileio import format_float
 
 __all__ = [
     "Section", "Link", "Payload", "Joint", "StrainGauge", "ControllerSpec", "PIDGains", "Robot",
@@ -481,11 +482,7 @@ def _fmt(value: Any) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, float):
-        if math.isnan(value):
-            return "nan"
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        return repr(value)
+        return format_float(value)
     if isinstance(value, int):
         if abs(value) < 10 ** 30:
             return str(value)

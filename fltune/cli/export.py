@@ -12,7 +12,7 @@ from fltune.control.factory import CONTROLLER_NAMES as _VARIANTS  # noqa: E402  
 
 
 def _load_params(path: str) -> dict:
-    from fltune.design import load_params
+    from fltune.params import load_params
     return load_params(path)
 
 

@@ -101,7 +101,7 @@ def command(params_file, scenarios, report_dir, as_json, monte_carlo, jobs, seed
 
     Exit code 0 when every check passes, 1 when any fails, 2 on bad input.
     """
-    from fltune.design import load_params
+    from fltune.params import load_params
     from fltune.fileio import dump_json
     from fltune.verify import run_verify
 

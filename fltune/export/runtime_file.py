@@ -24,30 +24,9 @@ __all__ = ["RUNTIME_SCHEMA_VERSION", "PARAMS_SCHEMA", "CONTROLLER_VARIANTS", "ru
 
 RUNTIME_SCHEMA_VERSION = 1
 from fltune.control.factory import CONTROLLER_NAMES as CONTROLLER_VARIANTS  # noqa: E402
-from fltune.params import PARAMS_SCHEMA  # noqa: E402
+from fltune.params import PARAMS_SCHEMA, parse_float  # noqa: E402
 #: relative tolerance on the spacing of a deflection table for the C runtime's index arithmetic
 UNIFORM_RTOL = 1e-12
-
-
-def _num(value: Any, field: str, source: str, *, allow_inf: bool = False, positive: bool = False,
-         nonneg: bool = False) -> float:
-    """A float from a YAML/JSON number, accepting "inf"/".inf" strings where allowed."""
-    if isinstance(value, bool):
-        raise InputError(f"must be a number, got {value!r}", field=field, source=source)
-    if isinstance(value, str) and value.strip().lower() in ("inf", ".inf", "+inf", "infinity", "-inf",
-                                                           "-.inf"):
-        value = -math.inf if value.strip().startswith("-") else math.inf
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"must be a number, got {value!r}", field=field, source=source) from None
-    if math.isnan(x) or (math.isinf(x) and not allow_inf):
-        raise InputError(f"must be a finite number, got {value!r}", field=field, source=source)
-    if positive and not x > 0:
-        raise InputError(f"must be > 0, got {value!r}", field=field, source=source)
-    if nonneg and not x >= 0:
-        raise InputError(f"must be >= 0, got {value!r}", field=field, source=source)
-    return x
 
 
 def cmsis_from_scipy_sos(sos: list[list[float]]) -> list[list[float]]:
@@ -186,9 +165,9 @@ def runtime_data(params: dict[str, Any], *, controller: str = "fl-vb-psmc",
         "time_constant_s": H,
         "strain_gain_rad_s_per_strain": ks,
         "filter_discretisation": str(method),
-        "filter_low_hz": _num(filt.get("low_hz", 0.0), "filter.low_hz", source),
-        "filter_high_hz": _num(filt.get("high_hz", 0.0), "filter.high_hz", source),
-        "filter_center_hz": _num(filt.get("center_hz", 0.0), "filter.center_hz", source),
+        "filter_low_hz": parse_float(filt.get("low_hz", 0.0), "filter.low_hz", source),
+        "filter_high_hz": parse_float(filt.get("high_hz", 0.0), "filter.high_hz", source),
+        "filter_center_hz": parse_float(filt.get("center_hz", 0.0), "filter.center_hz", source),
         "filter_order": filter_order,
         "filter_n_sections": len(sos),
         "filter_sos_scipy": [v for row in sos for v in row],

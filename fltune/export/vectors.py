@@ -28,6 +28,8 @@ from typing import Any
 
 import numpy as np
 
+from fltune.fileio import format_float
+
 __all__ = ["INPUT_COLUMNS", "OUTPUT_COLUMNS", "COLUMNS", "VectorSet", "make_test_vectors",
            "rigid_plant_run", "replay", "default_reference", "render_csv", "read_csv",
            "DEFAULT_FAULTS"]
@@ -273,12 +275,7 @@ def make_test_vectors(params: dict[str, Any], *, controller: str = "fl-vb-psmc",
 def _fmt(v) -> str:
     if isinstance(v, (int, np.integer)):
         return str(int(v))
-    x = float(v)
-    if math.isnan(x):
-        return "nan"
-    if math.isinf(x):
-        return "inf" if x > 0 else "-inf"
-    return repr(x)
+    return format_float(float(v))
 
 
 def render_csv(vs: VectorSet) -> str:

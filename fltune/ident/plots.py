@@ -1,13 +1,12 @@
 """Plots of identification fits: data against fit, residuals, friction map (matplotlib, Agg).
 
-Files are written atomically (PNG bytes rendered in memory, then
+Files are written atomically by :func:`fltune.plotting.save_png` (PNG bytes rendered in memory, then
 :func:`fltune.fileio.atomic_write_bytes`); no timestamp metadata, so the same fit gives the same
 bytes.
 """
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import numpy as np
@@ -24,14 +23,9 @@ def _figure(rows: int):
 
 
 def _save(plt, fig, path) -> Path:
-    from fltune.fileio import atomic_write_bytes
-    buf = io.BytesIO()
+    from fltune.plotting import save_png
     fig.tight_layout()
-    fig.savefig(buf, format="png", dpi=110, metadata={"Software": None})
-    plt.close(fig)
-    p = Path(path)
-    atomic_write_bytes(p, buf.getvalue())
-    return p
+    return save_png(fig, path, dpi=110)
 
 
 def plot_modal_fit(fit, path, title: str = "strain ring-down") -> Path:

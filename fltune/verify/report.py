@@ -51,12 +51,8 @@ _COLORS = {"fl-vb-psmc": "tab:blue", "vb-psmc-no-deflection": "tab:green", "vb-p
 
 
 def _fig_bytes(fig) -> bytes:
-    import io
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90, metadata={"Software": None})
-    import matplotlib.pyplot as plt
-    plt.close(fig)
-    return buf.getvalue()
+    from fltune.plotting import png_bytes
+    return png_bytes(fig, dpi=90)
 
 
 def _panels(series: dict, keys: list[str], panels: list[tuple], title: str, extra=None) -> bytes:

@@ -50,7 +50,7 @@ def test_bench_verify_and_tune(params_file, tmp_path):
 
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_bench_monte_carlo_throughput(params_file, jobs):
-    from fltune.design import load_params
+    from fltune.params import load_params
     from fltune.verify import run_verify
     params = load_params(params_file)
     run_verify(params, scenarios=["robustness"], monte_carlo=0, linear=False)   # warm caches/imports
