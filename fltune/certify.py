@@ -133,6 +133,21 @@ def _solve(prob) -> None:
         prob.solve(solver=cp.CLARABEL)
 
 
+def _solve_brl(M, P, t, scale: float, accept_inaccurate: bool, what: str) -> float:
+    """min t s.t. sym(M) <= 0, P >= 0 with Clarabel; ``sqrt(t) * scale`` or FltuneError."""
+    import cvxpy as cp
+
+    prob = cp.Problem(cp.Minimize(t), [0.5 * (M + M.T) << 0, P >> 0])
+    try:
+        _solve(prob)
+    except cp.error.SolverError as exc:
+        raise FltuneError(f"{what}: Clarabel failed ({exc})") from None
+    if prob.status != cp.OPTIMAL and not (accept_inaccurate and prob.status == cp.OPTIMAL_INACCURATE
+                                          and t.value is not None):
+        raise FltuneError(f"{what}: solver status {prob.status!r}, not optimal")
+    return float(math.sqrt(max(t.value, 0.0))) * scale
+
+
 def hinf_norm_sdp_discrete(A, B, C, D, scale: float = 1.0, accept_inaccurate: bool = False) -> float:
     """Discrete bounded-real lemma: min t s.t.
     ``[[A'PA - P + C'C, A'PB + C'D], [B'PA + D'C, B'PB + D'D - t I]] <= 0``, ``P >= 0``."""
@@ -148,15 +163,7 @@ def hinf_norm_sdp_discrete(A, B, C, D, scale: float = 1.0, accept_inaccurate: bo
     t = cp.Variable()
     M = cp.bmat([[A.T @ P @ A - P + Cs.T @ Cs, A.T @ P @ B + Cs.T @ Ds],
                  [B.T @ P @ A + Ds.T @ Cs, B.T @ P @ B + Ds.T @ Ds - t * np.eye(m)]])
-    prob = cp.Problem(cp.Minimize(t), [0.5 * (M + M.T) << 0, P >> 0])
-    try:
-        _solve(prob)
-    except cp.error.SolverError as exc:
-        raise FltuneError(f"discrete bounded-real-lemma SDP: Clarabel failed ({exc})") from None
-    if prob.status != cp.OPTIMAL and not (accept_inaccurate and prob.status == cp.OPTIMAL_INACCURATE
-                                          and t.value is not None):
-        raise FltuneError(f"discrete bounded-real-lemma SDP: solver status {prob.status!r}, not optimal")
-    return float(math.sqrt(max(t.value, 0.0))) * scale
+    return _solve_brl(M, P, t, scale, accept_inaccurate, "discrete bounded-real-lemma SDP")
 
 
 def hinf_norm_sdp(A, B, C, D, scale: float = 1.0, accept_inaccurate: bool = False) -> float:
@@ -180,16 +187,7 @@ def hinf_norm_sdp(A, B, C, D, scale: float = 1.0, accept_inaccurate: bool = Fals
     t = cp.Variable()
     M = cp.bmat([[A.T @ P + P @ A + Cs.T @ Cs, P @ B + Cs.T @ Ds],
                  [B.T @ P + Ds.T @ Cs, Ds.T @ Ds - t * np.eye(m)]])
-    Ms = 0.5 * (M + M.T)
-    prob = cp.Problem(cp.Minimize(t), [Ms << 0, P >> 0])
-    try:
-        _solve(prob)
-    except cp.error.SolverError as exc:
-        raise FltuneError(f"bounded-real-lemma SDP: Clarabel failed ({exc})") from None
-    if prob.status != cp.OPTIMAL and not (accept_inaccurate and prob.status == cp.OPTIMAL_INACCURATE
-                                          and t.value is not None):
-        raise FltuneError(f"bounded-real-lemma SDP: solver status {prob.status!r}, not optimal")
-    return float(math.sqrt(max(t.value, 0.0))) * scale
+    return _solve_brl(M, P, t, scale, accept_inaccurate, "bounded-real-lemma SDP")
 
 
 @dataclass(frozen=True)

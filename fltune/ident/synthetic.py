@@ -43,6 +43,15 @@ class ModeTruth:
     sin_amplitude: float
 
 
+
+def _default_amplitude_nm(joint, inertia, viscous, coulomb, f_max_hz):
+    """Default multisine amplitude, N m: ``4 F_c + 0.5 J (2 pi f_max) + b * (1 rad/s)``, at most half
+    the actuator's peak torque (joint side, SI)."""
+    amp = 4.0 * coulomb + inertia * (2 * math.pi * f_max_hz) * 0.5 + viscous * 1.0
+    if math.isfinite(joint.peak_torque_nm):
+        amp = min(amp, 0.5 * joint.peak_torque_nm)
+    return amp
+
 def damped_modes(t, modes, t_event: float = 0.0) -> np.ndarray:
     """Sum of damped sinusoids starting at ``t_event`` (zero before).
 
@@ -277,9 +286,7 @@ def make_motor_log(model, *, duration_s: float = 10.0, sample_rate_hz: float | N
     c = model.rigid.gravity_torque_nm if link_attached else 0.0
     b, Fc = j.viscous_friction_nm_s_rad, j.coulomb_friction_nm
     if amplitude_nm is None:
-        amplitude_nm = 4.0 * Fc + J * (2 * math.pi * f_max_hz) * 0.5 + b * 1.0
-        if math.isfinite(j.peak_torque_nm):
-            amplitude_nm = min(amplitude_nm, 0.5 * j.peak_torque_nm)
+        amplitude_nm = _default_amplitude_nm(j, J, b, Fc, f_max_hz)
     fn = multisine_fn(amplitude_nm=amplitude_nm, f_min_hz=f_min_hz, f_max_hz=f_max_hz)
     u = np.array([fn(x) for x in t])
     wn = 2 * math.pi * centring_hz
@@ -433,9 +440,7 @@ def make_motor_log_sim(model, *, duration_s: float = 10.0, amplitude_nm: float |
     c = model.rigid.gravity_torque_nm
     b, Fc = j.viscous_friction_nm_s_rad, j.coulomb_friction_nm
     if amplitude_nm is None:
-        amplitude_nm = 4.0 * Fc + J * (2 * math.pi * f_max_hz) * 0.5 + b * 1.0
-        if math.isfinite(j.peak_torque_nm):
-            amplitude_nm = min(amplitude_nm, 0.5 * j.peak_torque_nm)
+        amplitude_nm = _default_amplitude_nm(j, J, b, Fc, f_max_hz)
     fn = multisine_fn(amplitude_nm=amplitude_nm, f_min_hz=f_min_hz, f_max_hz=f_max_hz)
     wn = 2 * math.pi * centring_hz
     drive = _MultisineDrive(fn, fs, c, J * wn * wn, 2 * 0.7 * wn * J)
