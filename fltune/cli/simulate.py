@@ -62,12 +62,17 @@ MAX_STRAIN_AMPLITUDE = 1.0e-2
               help="closed-form: exact modal sums / rigid-joint ODE (fltune.ident.synthetic); sim: "
                    "the nonlinear simulator fltune.sim (eq. 3): joint locked by a huge hub "
                    "inertia for strain logs, flexible link attached for motor logs.")
+@click.option("--with-strain", "with_strain", is_flag=True,
+              help="Motor log, --engine sim: add the simulated gauge strain as a 'strain' column (m/m) "
+                   "for the gauge sign and scale check of `fltune identify --motor-log`.")
+@click.option("--strain-noise", "strain_noise", type=click.FloatRange(min=0.0, max=1e-2), default=0.0,
+              show_default=True, help="With --with-strain: white strain noise, std in m/m.")
 @click.option("--truth", "truth_file", type=click.Path(dir_okay=False), default=None,
               help="Also write the truth the log was generated from (YAML).")
 @handle_errors
 def command(model_file, kind, output, snr_db, offset, drift, duration, sample_rate, seed,
             excitation, amplitude, t_event, microstrain, torque_amplitude, band, link_removed,
-            engine, truth_file):
+            engine, with_strain, strain_noise, truth_file):
     """Synthetic strain or motor log from a robot or model file.
 
     Closed-form truth (fltune.ident.synthetic): a strain ring-down of the clamped-payload modes
@@ -140,8 +145,12 @@ def command(model_file, kind, output, snr_db, offset, drift, duration, sample_ra
             if link_removed:
                 raise InputError("the simulator always has the link attached; use --engine "
                                  "closed-form for a bare-joint log", field="--link-removed")
-            log = syn.make_motor_log_sim(model, **common)
+            log = syn.make_motor_log_sim(model, with_strain=with_strain,
+                                         strain_noise_std=strain_noise, **common)
         else:
+            if with_strain:
+                raise InputError("a strain column needs the flexible link: use --engine sim",
+                                 field="--with-strain")
             log = syn.make_motor_log(model, sample_rate_hz=sample_rate,
                                      link_attached=not link_removed, **common)
     csv_text = syn.format_csv(log.columns)

@@ -181,6 +181,27 @@ def identify_from_logs(robot, model, *, strain_log=None, motor_log=None, plots_d
                                 f"differs from the model's {gm:.4g} N m by {100 * gmis:+.1f} % "
                                 f"(> {100 * MISMATCH_WARN:.0f} %): payload or link mass, the angle "
                                 "zero not at the horizontal, or torque scaling")
+        if mlog.strain is not None:
+            if motor_link_attached:
+                from fltune.ident.strain_check import SLOPE_SCALE_WARN, check_strain_sign
+                chk = check_strain_sign(model, mlog.t, mlog.angle, mlog.strain)
+                mrep["strain_sign_check"] = chk.to_dict()
+                if chk.reversed:
+                    warnings.append(
+                        f"motor log: the logged strain has the opposite sign of the model's "
+                        f"(slope {chk.slope:+.3g} against the strain predicted from the joint motion; "
+                        f"fltune's convention is eps = (h/2) w''): the gauge or bridge polarity is "
+                        "reversed. Negate the strain in the firmware (or swap the bridge leads) before "
+                        "flashing: with a reversed strain, K_s removes damping")
+                elif abs(chk.slope - 1.0) > SLOPE_SCALE_WARN:
+                    warnings.append(
+                        f"motor log: the logged strain is {chk.slope:.3g} x the strain predicted from "
+                        "the joint motion (> 25 % off): check the gauge factor, the bridge type, the "
+                        "amplifier gain and strain_gauge.position; K_s acts on the measured scale")
+            else:
+                mrep["strain_sign_check"] = None
+                warnings.append("motor log: strain column ignored (the sign/scale check needs the link "
+                                "attached)")
         if mfit.r_squared < MOTOR_R2_WARN:
             warnings.append(f"motor log: the rigid-joint model explains only R^2 = "
                             f"{mfit.r_squared:.3f} of the filtered torque (< {MOTOR_R2_WARN:g}): "
@@ -397,6 +418,12 @@ def report_lines(report: dict) -> list[str]:
                      f" {100 * inn['mismatch']:+.1f} %), b = {f['viscous_friction_nm_s_rad']:.4g} "
                      f"N m s/rad, Fc = {f['coulomb_friction_nm']:.4g} N m (friction replaced), "
                      f"R^2 {f['r_squared']:.4f}")
+        sc = m.get("strain_sign_check")
+        if sc:
+            lines.append(f" strain gauge check: measured = {sc['slope']:+.3f} x predicted from the joint "
+                         f"motion (95 % {sc['slope_ci'][0]:+.3f}..{sc['slope_ci'][1]:+.3f}, R^2 "
+                         f"{sc['r_squared']:.3f}; +1 expected"
+                         f"{', REVERSED' if sc['reversed'] else ''})")
     for w in report.get("warnings", []):
         lines.append(f" warning: {w}")
     return lines

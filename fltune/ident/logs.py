@@ -96,6 +96,9 @@ class MotorLog:
         File name.
     sample_rate_hz : float
         1 / median time step.
+    strain : ndarray or None
+        Strain at the gauge, m/m, when the log has the optional ``strain`` column (used by the
+        gauge sign and scale check, :mod:`fltune.ident.strain_check`).
     """
     t: np.ndarray
     angle: np.ndarray
@@ -103,6 +106,7 @@ class MotorLog:
     torque_from: str
     source: str
     sample_rate_hz: float
+    strain: np.ndarray | None = None
 
     @property
     def n_samples(self) -> int:
@@ -304,7 +308,7 @@ def read_strain_log(path, microstrain: bool = False) -> StrainLog:
 
 
 def motor_log_from_arrays(t, angle, torque=None, current=None, robot=None,
-                          source: str = "<arrays>") -> MotorLog:
+                          source: str = "<arrays>", strain=None) -> MotorLog:
     """Validate arrays as a motor log; convert current to joint torque if needed.
 
     Parameters
@@ -320,9 +324,12 @@ def motor_log_from_arrays(t, angle, torque=None, current=None, robot=None,
         Needed for current logs.
     source : str
         Name for messages.
+    strain : array_like, optional
+        Strain at the gauge, m/m (optional column; for the gauge sign and scale check).
     """
     t = np.asarray(t, dtype=float).ravel()
     angle = np.asarray(angle, dtype=float).ravel()
+    eps = None if strain is None else np.asarray(strain, dtype=float).ravel()
     if torque is not None:
         tau = np.asarray(torque, dtype=float).ravel()
         torque_from = "torque"
@@ -337,9 +344,11 @@ def motor_log_from_arrays(t, angle, torque=None, current=None, robot=None,
     else:
         raise InputError("missing column: need torque or current", field="torque/current",
                          source=source)
-    if not (t.size == angle.size == tau.size):
-        raise InputError("time, angle and torque differ in length", source=source)
-    for name, arr in (("time", t), ("angle", angle), (torque_from, tau)):
+    if not (t.size == angle.size == tau.size) or (eps is not None and eps.size != t.size):
+        raise InputError("time, angle, torque (and strain) differ in length", source=source)
+    arrays = [("time", t), ("angle", angle), (torque_from, tau)] + ([("strain", eps)] if eps is not None
+                                                                     else [])
+    for name, arr in arrays:
         bad = np.flatnonzero(~np.isfinite(arr))
         if bad.size:
             raise InputError(f"must be finite, got {arr[bad[0]]} at line {bad[0] + 2}", field=name,
@@ -354,7 +363,7 @@ def motor_log_from_arrays(t, angle, torque=None, current=None, robot=None,
         raise InputError("constant torque: no excitation to fit inertia and friction",
                          field=torque_from, source=source)
     return MotorLog(t=t, angle=angle, torque=tau, torque_from=torque_from, source=source,
-                    sample_rate_hz=fs)
+                    sample_rate_hz=fs, strain=eps)
 
 
 def read_motor_log(path, robot=None) -> MotorLog:
@@ -376,7 +385,8 @@ def read_motor_log(path, robot=None) -> MotorLog:
     InputError
         Missing columns, non-finite values, bad time base, too short, no motion.
     """
-    cols = read_csv_columns(path, required=("time", "angle"), one_of=("torque", "current"))
+    cols = read_csv_columns(path, required=("time", "angle"), optional=("strain",),
+                            one_of=("torque", "current"))
     return motor_log_from_arrays(cols["time"], cols["angle"], torque=cols.get("torque"),
                                  current=None if "torque" in cols else cols.get("current"),
-                                 robot=robot, source=str(path))
+                                 robot=robot, source=str(path), strain=cols.get("strain"))

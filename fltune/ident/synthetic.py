@@ -422,14 +422,17 @@ class _MultisineDrive:
 
 def make_motor_log_sim(model, *, duration_s: float = 10.0, amplitude_nm: float | None = None,
                        f_min_hz: float = 0.3, f_max_hz: float = 4.0, snr_db: float | None = 30.0,
-                       seed: int = 0, centring_hz: float = 0.2) -> SyntheticLog:
+                       seed: int = 0, centring_hz: float = 0.2, with_strain: bool = False,
+                       strain_noise_std: float = 0.0) -> SyntheticLog:
     """Motor log from the nonlinear simulator with the flexible link attached (eq. 3).
 
     Same drive as :func:`make_motor_log` (multisine + gravity compensation + centring PD, torque
     held per sample), but the plant is ``fltune.sim`` with the model's modes, friction (tanh
     regularised), gravity and encoder quantisation. The logged torque is the applied torque plus
     white noise at ``snr_db``. Truth: ``model.rigid.inertia_kg_m2`` and the robot's friction (the
-    rigid-body values the fit should find for excitation below the first mode).
+    rigid-body values the fit should find for excitation below the first mode). ``with_strain``
+    adds the simulated gauge strain as a ``strain`` column (m/m, white noise of std
+    ``strain_noise_std``), for the gauge sign and scale check.
     """
     from fltune.sim import Scenario, SensorOptions, simulate
 
@@ -445,7 +448,8 @@ def make_motor_log_sim(model, *, duration_s: float = 10.0, amplitude_nm: float |
     wn = 2 * math.pi * centring_hz
     drive = _MultisineDrive(fn, fs, c, J * wn * wn, 2 * 0.7 * wn * J)
     scen = Scenario(duration_s=duration_s - 1.0 / fs, reference=0.0,
-                    sensors=SensorOptions(quantise_encoder=True), name="motor excitation")
+                    sensors=SensorOptions(quantise_encoder=True, strain_noise_std=strain_noise_std,
+                                          seed=seed), name="motor excitation")
     res = simulate(model, drive, scen, method="reference")
     t = np.asarray(res.t, dtype=float)
     applied = np.asarray(res.torque_applied, dtype=float)
@@ -454,8 +458,10 @@ def make_motor_log_sim(model, *, duration_s: float = 10.0, amplitude_nm: float |
              "viscous_nm_s_rad": b, "coulomb_nm": Fc, "gravity_torque_nm": c,
              "link_attached": True, "torque_noise_std": sigma, "snr_db": snr_db, "seed": seed,
              "amplitude_nm": amplitude_nm, "band_hz": [f_min_hz, f_max_hz]}
-    return SyntheticLog(columns={"time": t, "angle": np.asarray(res.theta_meas, dtype=float),
-                                 "torque": tau}, truth=truth)
+    columns = {"time": t, "angle": np.asarray(res.theta_meas, dtype=float), "torque": tau}
+    if with_strain:
+        columns["strain"] = np.asarray(res.strain, dtype=float)
+    return SyntheticLog(columns=columns, truth=truth)
 
 
 def ambient_response(t, modes, *, seed: int = 0) -> np.ndarray:
