@@ -505,6 +505,8 @@ def design(model, **options) -> DesignResult:
                         f"overshoot after large errors instead of PSMC's overdamped recovery; {fix}")
     ratio = coupling_velocity_peak_ratio(pds[i_nom].inertia, pds[i_nom].viscous, kp, ki, kd)
     checks["joint_speed_peak_ratio_rigid"] = ratio
+    # the proxy bound that would keep the (rigid) joint itself within the requested V
+    checks["velocity_limit_for_joint_bound_rad_s"] = V / ratio if ratio > 1.0 else V
     if math.isfinite(V) and ratio > 1.05:
         warnings.append(f"the PID coupling overshoots the proxy's velocity: for a proxy velocity step "
                         f"to V the rigid joint peaks at {ratio:.3g} V = {ratio * V:.3g} rad/s (rigid "

@@ -83,3 +83,20 @@ def test_budget_exceeded_gives_overshoot(V, H):
     need, have, h_min = recovery_deceleration_budget(V, H, F, 0.0, J, 2.0)
     assert need > 2 * have and h_min > H
     assert _psmc_recovery_overshoot(J, F, H, V) > 0.05
+
+
+def test_design_reports_the_v_that_bounds_the_joint_speed():
+    from pathlib import Path
+
+    from fltune.design import design_parameters
+    from fltune.model import build_model
+    from fltune.robot import load_robot
+
+    robot = load_robot(Path(__file__).resolve().parents[1] / "recipes" / "paper-al-beam.yaml")
+    p = design_parameters(build_model(robot), circle=False, payload_points=1)
+    ratio = p["checks"]["joint_speed_peak_ratio_rigid"]
+    J = p["model"]["rigid"]["inertia_kg_m2"]
+    b = robot.joint.viscous_friction_nm_s_rad
+    assert ratio == pytest.approx(_peak_speed_by_ode(J, b, 150.0, 15.0, 6.5), rel=2e-3)
+    assert p["checks"]["velocity_limit_for_joint_bound_rad_s"] == pytest.approx(3.0 / ratio)
+    assert any("overshoots the proxy's velocity" in w for w in p["warnings"])
