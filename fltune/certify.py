@@ -308,6 +308,31 @@ def _circle_lmi(A, B, C, k: float) -> float:
     return float(s.value)
 
 
+def _circle_lmi_discrete(A, B, C, k: float) -> float:
+    """Discrete-time counterpart of :func:`_circle_lmi` for ``x+ = A x + B w``, ``y = C x``, ``w`` in
+    sector [0, k]: ``[[A'PA - P, A'PB + lam k C'/2], [., B'PB - lam]] + s I <= 0``, ``P >= s I``,
+    trace(P) + lam = 1 (S-procedure on ``w (w - k y) <= 0``; by the discrete KYP lemma feasible with
+    s > 0 iff A is Schur and ``Re C (zI - A)^-1 B < 1/k`` on the unit circle)."""
+    import cvxpy as cp
+
+    n = A.shape[0]
+    P = cp.Variable((n, n), symmetric=True)
+    lam = cp.Variable(nonneg=True)
+    s = cp.Variable()
+    off = A.T @ P @ B + (k / 2.0) * lam * C.T
+    M = cp.bmat([[A.T @ P @ A - P, off], [off.T, B.T @ P @ B - cp.reshape(lam, (1, 1), order="C")]])
+    Ms = 0.5 * (M + M.T)
+    cons = [Ms + s * np.eye(n + 1) << 0, P - s * np.eye(n) >> 0, cp.trace(P) + lam == 1, s <= 1]
+    prob = cp.Problem(cp.Maximize(s), cons)
+    try:
+        _solve(prob)
+    except cp.error.SolverError as exc:
+        raise FltuneError(f"discrete circle-criterion LMI: Clarabel failed ({exc})") from None
+    if prob.status not in (cp.OPTIMAL,):
+        raise FltuneError(f"discrete circle-criterion LMI: solver status {prob.status!r}, not optimal")
+    return float(s.value)
+
+
 def circle_criterion(loop_ss, torque_limit: float, tol: float = 1e-9) -> CircleResult:
     """Absolute stability of the joint loop with the torque saturation (circle criterion, KYP LMI).
 
@@ -317,20 +342,29 @@ def circle_criterion(loop_ss, torque_limit: float, tol: float = 1e-9) -> CircleR
     transformed (``tau = k1 u + w'``, ``w'`` in [0, 1 - k1]) and the LMI is solved on a balanced
     realisation. ``certified`` is the global sector [0, 1] (needs a Hurwitz open loop; a PID on a
     free joint has integrators, so it is not); ``sector_lower`` the smallest k1 found by bisection.
+    A discrete ``loop_ss`` (``dt > 0``: ZOH plant, exact discrete controller) uses the discrete
+    KYP LMI (:func:`_circle_lmi_discrete`) and Schur stability instead.
     """
     A, B, Cl, Dl = _abcd(loop_ss)
     if abs(Dl).max() > 0:
         return CircleResult(False, math.nan, math.nan, "loop has feedthrough; not handled")
     C = -Cl                       # u = C x (demand seen by the saturation)
+    dt = getattr(loop_ss, "dt", 0)
+    discrete = dt not in (None, 0)  # python-control: 0 continuous, True or T > 0 discrete
+
+    def stable(M) -> bool:
+        ev = np.linalg.eigvals(M)
+        return bool(np.max(np.abs(ev)) < 1.0 - 1e-12) if discrete else bool(np.max(ev.real) < -1e-9)
 
     def margin(k1: float) -> float:
         Ak = A + k1 * B @ C
-        if np.max(np.linalg.eigvals(Ak).real) >= -1e-9:
+        if not stable(Ak):
             return -1.0
-        Ab, Bb, Cb, _, _ = balanced_realization(Ak, B, C, np.zeros((1, 1)))
-        return _circle_lmi(Ab, Bb, Cb, 1.0 - k1)
+        Ab, Bb, Cb, _, _ = balanced_realization(Ak, B, C, np.zeros((1, 1)), discrete=discrete)
+        lmi = _circle_lmi_discrete if discrete else _circle_lmi
+        return lmi(Ab, Bb, Cb, 1.0 - k1)
 
-    if np.max(np.linalg.eigvals(A).real) < -1e-9 and margin(0.0) > tol:
+    if stable(A) and margin(0.0) > tol:
         return CircleResult(True, 0.0, math.inf, "sector [0, 1] certified (global)")
     # bisection in log k1 on (1e-8, 1)
     if margin(1.0 - 1e-6) <= tol:
@@ -350,4 +384,4 @@ def circle_criterion(loop_ss, torque_limit: float, tol: float = 1e-9) -> CircleR
     k1 = 10 ** hi
     return CircleResult(False, k1, torque_limit / k1,
                         f"sector [{k1:.3g}, 1] certified: absolutely stable while the torque demand "
-                        f"stays below {torque_limit / k1:.4g} N m; not globally (integrators)")
+                        f"stays below {torque_limit / k1:.4g} N m; not for the full sector [0, 1]")

@@ -447,17 +447,22 @@ def design(model, **options) -> DesignResult:
                         f"{masses[i_gm]:g} kg), PM {mj_worst['pm_deg']:.3g} deg (payload "
                         f"{masses[i_pm]:g} kg); want >= 6 dB, >= 30 deg: lower kp/kd")
 
-    # --- circle criterion (continuous joint loop with the saturation) ----------------------------
-    circle = None
+    # --- circle criterion (joint loop with the saturation): continuous and discrete -------------
+    circle = circle_d = None
     if opt["circle"]:
-        Ljc = joint_loop(pds[i_nom], kp, ki, kd, H, strain_feedback=K * bp_c)
         from fltune.errors import FltuneError
-        try:
-            circle = circle_criterion(Ljc, F).to_dict()
-        except FltuneError as exc:
-            circle = {"certified": False, "sector_lower": math.nan, "torque_demand_bound_nm": math.nan,
-                      "detail": f"circle-criterion LMI not solved: {exc}"}
-            warnings.append(f"circle criterion not evaluated ({exc})")
+
+        def _circle(loop, what):
+            try:
+                return circle_criterion(loop, F).to_dict()
+            except FltuneError as exc:
+                warnings.append(f"{what} circle criterion not evaluated ({exc})")
+                return {"certified": False, "sector_lower": math.nan,
+                        "torque_demand_bound_nm": math.nan,
+                        "detail": f"circle-criterion LMI not solved: {exc}"}
+
+        circle = _circle(joint_loop(pds[i_nom], kp, ki, kd, H, strain_feedback=K * bp_c), "continuous")
+        circle_d = _circle(Lj, "discrete")   # ZOH plant, exact discrete controller and filter
 
     # --- global checks ---------------------------------------------------------------------------
     joint = robot.joint
@@ -578,6 +583,7 @@ def design(model, **options) -> DesignResult:
                             "continuous": r, "discrete": rd}
                            for c, r, rd in zip(cases, sg_rows, sgd_rows)],
             "circle": circle,
+            "circle_discrete": circle_d,
         },
         "poles": _poles_table(cases[i_nom], K),
         "per_payload": per_payload,

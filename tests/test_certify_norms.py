@@ -122,3 +122,36 @@ def test_hinf_norm_tiny_gain_matches_closed_form(k):
     w, z = 2 * math.pi * 6.5, 0.005
     res = hinf_norm(control.ss(control.tf([k * w * w], [1.0, 2 * z * w, w * w])))
     assert res.norm == pytest.approx(k / (2 * z * math.sqrt(1 - z * z)), rel=1e-6)
+
+
+def _min_re_one_plus_discrete(sys, w):
+    A, B, C, D = (np.asarray(x) for x in (sys.A, sys.B, sys.C, sys.D))
+    n = A.shape[0]
+    return min((1 + (C @ np.linalg.solve(np.exp(1j * wk) * np.eye(n) - A, B) + D)[0, 0]).real
+               for wk in w)
+
+
+@pytest.mark.parametrize("k", [0.5, 2.0, 6.0, 7.5])
+def test_discrete_circle_lmi_agrees_with_unit_circle_test(k):
+    """ZOH-sampled Schur L(z), sector [0, 1]: the discrete KYP LMI certifies iff
+    Re(1 + L(e^jw)) > 0 on the unit circle (the discrete circle test)."""
+    import control as ct
+    L = ct.sample_system(ct.ss(ct.tf([k], [1, 3, 3, 1])), 0.1, "zoh")
+    res = circle_criterion(L, torque_limit=1.0)
+    fd = _min_re_one_plus_discrete(L, np.linspace(1e-4, math.pi, 20000)) > 0
+    assert res.certified == fd
+
+
+def test_discrete_circle_sector_tends_to_continuous():
+    """The smallest certified sector of the sampled PID loop approaches the continuous one as T -> 0
+    (within the bisection's resolution, 0.05 decades)."""
+    import control as ct
+    J, kp, ki, kd = 0.1, 20.0, 5.0, 2.0
+    plant = ct.ss(ct.tf([1.0], [J, 0, 0]))
+    pid = ct.ss(ct.tf([kd, kp, ki], [1e-2, 1, 0]))  # proper PID (10 ms derivative filter)
+    L = ct.ss(ct.series(pid, plant))
+    k_c = circle_criterion(L, torque_limit=2.0).sector_lower
+    k_coarse = circle_criterion(ct.sample_system(L, 1e-2, "zoh"), torque_limit=2.0).sector_lower
+    k_fine = circle_criterion(ct.sample_system(L, 1e-3, "zoh"), torque_limit=2.0).sector_lower
+    assert k_fine == pytest.approx(k_c, rel=0.13)
+    assert abs(k_fine - k_c) <= abs(k_coarse - k_c) + 1e-12

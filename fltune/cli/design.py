@@ -103,7 +103,10 @@ def summary(p: dict) -> str:
                      f"{r['vc_peak_rad_s']:.3g}")
     c = p["certificates"].get("circle")
     if c:
-        lines.append(f"  circle         {c['detail']}")
+        lines.append(f"  circle         {c['detail']} (continuous)")
+    cd = p["certificates"].get("circle_discrete")
+    if cd:
+        lines.append(f"  circle (disc.) {cd['detail']}")
     for w in p["warnings"]:
         lines.append(f"  warning: {w}")
     return "\n".join(lines)
