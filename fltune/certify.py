@@ -284,52 +284,38 @@ class CircleResult:
                 "torque_demand_bound_nm": self.torque_bound_nm, "detail": self.detail}
 
 
-def _circle_lmi(A, B, C, k: float) -> float:
-    """Margin s of the S-procedure LMI for ``x' = A x + B w``, ``y = C x``, ``w`` in sector [0, k]:
-    ``[[A'P + PA, PB + lam k C'/2], [., -lam]] + s I <= 0``, ``P >= s I``, trace(P) + lam = 1.
-    Feasible (certified) when the optimal s > 0."""
+def _circle_lmi(A, B, C, k: float, discrete: bool = False) -> float:
+    """Margin s of the S-procedure LMI for ``x' = A x + B w`` (``x+`` when ``discrete``), ``y = C x``,
+    ``w`` in sector [0, k] (``w (w - k y) <= 0``), ``P >= s I``, trace(P) + lam = 1, with
+
+    - continuous: ``[[A'P + PA, PB + lam k C'/2], [., -lam]] + s I <= 0``;
+    - discrete:   ``[[A'PA - P, A'PB + lam k C'/2], [., B'PB - lam]] + s I <= 0``.
+
+    Feasible (certified) when the optimal s > 0; by the KYP lemma iff A is Hurwitz (Schur) and
+    ``Re C (jw I - A)^-1 B < 1/k`` on the imaginary axis (``C (zI - A)^-1 B`` on the unit circle)."""
     import cvxpy as cp
 
     n = A.shape[0]
     P = cp.Variable((n, n), symmetric=True)
     lam = cp.Variable(nonneg=True)
     s = cp.Variable()
-    off = P @ B + (k / 2.0) * lam * C.T
-    M = cp.bmat([[A.T @ P + P @ A, off], [off.T, cp.reshape(-lam, (1, 1), order="C")]])
+    lam11 = cp.reshape(lam, (1, 1), order="C")
+    if discrete:
+        off = A.T @ P @ B + (k / 2.0) * lam * C.T
+        M = cp.bmat([[A.T @ P @ A - P, off], [off.T, B.T @ P @ B - lam11]])
+    else:
+        off = P @ B + (k / 2.0) * lam * C.T
+        M = cp.bmat([[A.T @ P + P @ A, off], [off.T, -lam11]])
     Ms = 0.5 * (M + M.T)
     cons = [Ms + s * np.eye(n + 1) << 0, P - s * np.eye(n) >> 0, cp.trace(P) + lam == 1, s <= 1]
     prob = cp.Problem(cp.Maximize(s), cons)
+    what = "discrete circle-criterion LMI" if discrete else "circle-criterion LMI"
     try:
         _solve(prob)
     except cp.error.SolverError as exc:
-        raise FltuneError(f"circle-criterion LMI: Clarabel failed ({exc})") from None
+        raise FltuneError(f"{what}: Clarabel failed ({exc})") from None
     if prob.status not in (cp.OPTIMAL,):
-        raise FltuneError(f"circle-criterion LMI: solver status {prob.status!r}, not optimal")
-    return float(s.value)
-
-
-def _circle_lmi_discrete(A, B, C, k: float) -> float:
-    """Discrete-time counterpart of :func:`_circle_lmi` for ``x+ = A x + B w``, ``y = C x``, ``w`` in
-    sector [0, k]: ``[[A'PA - P, A'PB + lam k C'/2], [., B'PB - lam]] + s I <= 0``, ``P >= s I``,
-    trace(P) + lam = 1 (S-procedure on ``w (w - k y) <= 0``; by the discrete KYP lemma feasible with
-    s > 0 iff A is Schur and ``Re C (zI - A)^-1 B < 1/k`` on the unit circle)."""
-    import cvxpy as cp
-
-    n = A.shape[0]
-    P = cp.Variable((n, n), symmetric=True)
-    lam = cp.Variable(nonneg=True)
-    s = cp.Variable()
-    off = A.T @ P @ B + (k / 2.0) * lam * C.T
-    M = cp.bmat([[A.T @ P @ A - P, off], [off.T, B.T @ P @ B - cp.reshape(lam, (1, 1), order="C")]])
-    Ms = 0.5 * (M + M.T)
-    cons = [Ms + s * np.eye(n + 1) << 0, P - s * np.eye(n) >> 0, cp.trace(P) + lam == 1, s <= 1]
-    prob = cp.Problem(cp.Maximize(s), cons)
-    try:
-        _solve(prob)
-    except cp.error.SolverError as exc:
-        raise FltuneError(f"discrete circle-criterion LMI: Clarabel failed ({exc})") from None
-    if prob.status not in (cp.OPTIMAL,):
-        raise FltuneError(f"discrete circle-criterion LMI: solver status {prob.status!r}, not optimal")
+        raise FltuneError(f"{what}: solver status {prob.status!r}, not optimal")
     return float(s.value)
 
 
@@ -343,7 +329,7 @@ def circle_criterion(loop_ss, torque_limit: float, tol: float = 1e-9) -> CircleR
     realisation. ``certified`` is the global sector [0, 1] (needs a Hurwitz open loop; a PID on a
     free joint has integrators, so it is not); ``sector_lower`` the smallest k1 found by bisection.
     A discrete ``loop_ss`` (``dt > 0``: ZOH plant, exact discrete controller) uses the discrete
-    KYP LMI (:func:`_circle_lmi_discrete`) and Schur stability instead.
+    KYP LMI and Schur stability instead.
     """
     A, B, Cl, Dl = _abcd(loop_ss)
     if abs(Dl).max() > 0:
@@ -361,8 +347,7 @@ def circle_criterion(loop_ss, torque_limit: float, tol: float = 1e-9) -> CircleR
         if not stable(Ak):
             return -1.0
         Ab, Bb, Cb, _, _ = balanced_realization(Ak, B, C, np.zeros((1, 1)), discrete=discrete)
-        lmi = _circle_lmi_discrete if discrete else _circle_lmi
-        return lmi(Ab, Bb, Cb, 1.0 - k1)
+        return _circle_lmi(Ab, Bb, Cb, 1.0 - k1, discrete=discrete)
 
     if stable(A) and margin(0.0) > tol:
         return CircleResult(True, 0.0, math.inf, "sector [0, 1] certified (global)")
