@@ -280,7 +280,8 @@ int main(void)
 }
 """)
     exe = tmp_path / "r"
-    res = subprocess.run([GCC, *STRICT, "-DFLTUNE_REAL_DOUBLE", f"-I{cdir}", str(tmp_path / "r.c"),
+    res = subprocess.run([GCC, *STRICT, "-DFLTUNE_REAL_DOUBLE", "-DFLTUNE_ALLOW_UNVERIFIED", f"-I{cdir}",
+                          str(tmp_path / "r.c"),
                           *map(str, sorted(cdir.glob("*.c"))), "-lm", "-o", str(exe)],
                          capture_output=True, text=True)
     assert res.returncode == 0, res.stderr

@@ -50,9 +50,15 @@ def fixture_params(*, order: int = 1, table: str = "uniform", deflection_mode: s
 
 
 def compile_driver(cdir: Path, exe: Path, *, double: bool, cxx: bool = False, opt: str = "-O2",
-                   extra: tuple[str, ...] = ()) -> Path:
-    """Compile every .c file of an export directory + the driver with strict warnings."""
+                   extra: tuple[str, ...] = (), allow_unverified: bool = True) -> Path:
+    """Compile every .c file of an export directory + the driver with strict warnings.
+
+    The fixture sets are exported without a verification record (FLTUNE_VERIFIED 0), so the build
+    defines FLTUNE_ALLOW_UNVERIFIED unless ``allow_unverified`` is False.
+    """
     flags = ["-DFLTUNE_REAL_DOUBLE"] if double else ["-DFLTUNE_REAL_FLOAT", "-Wdouble-promotion"]
+    if allow_unverified:
+        flags.append("-DFLTUNE_ALLOW_UNVERIFIED")
     if cxx:
         cmd = [GXX, *STRICT_CXX, opt, *flags, *extra, f"-I{cdir}",
                *map(str, sorted(cdir.glob("*.c"))), str(DRIVER), "-lm", "-o", str(exe)]

@@ -45,9 +45,10 @@ def test_yaml_runtime_reloads_with_plain_loader_and_matches():
     assert d["deflection_table_offset_rad"] == p["deflection"]["table"]["offset_rad"]
     assert d["deflection_coefficient_rad"] == p["deflection"]["coefficient_rad"]
     assert d["fltune_version"] and len(d["source_hash"]) == 16 and len(d["params_hash"]) == 16
-    # flat: no nested mappings, arrays are flat lists of numbers
+    # flat: no nested mappings (but the verification block), arrays are flat lists of numbers
+    assert d["verification"]["passed"] is False  # no record given
     for k, v in d.items():
-        assert not isinstance(v, dict), k
+        assert not isinstance(v, dict) or k == "verification", k
         if isinstance(v, list):
             assert all(isinstance(x, float) for x in v), k
 
@@ -91,7 +92,9 @@ def test_ros2_parameter_file_types():
     r = d["arm_joint"]["ros__parameters"]
     from fltune.export.ros2 import ROS2_INT_KEYS
     for k, v in r.items():
-        assert not isinstance(v, dict), k
+        assert not isinstance(v, dict) or k == "verification", k
+        if k == "verification":
+            continue
         if isinstance(v, list):
             assert v and all(type(x) is float for x in v), k  # flat, homogeneous doubles
         elif k in ROS2_INT_KEYS:
@@ -103,6 +106,8 @@ def test_ros2_parameter_file_types():
     # every double is written with a decimal point (ROS 2 would otherwise infer an integer)
     num = re.compile(r"^-?(\d+\.\d*(e[-+]?\d+)?|\.inf|\.nan)$")
     for line in text.splitlines()[4:]:
+        if line.strip() == "verification:":
+            break  # the verification block (typed in test_export_gating) closes the file
         key, val = line.strip().split(": ", 1)
         if key in ROS2_INT_KEYS or val.startswith('"') or val in ("true", "false"):
             continue

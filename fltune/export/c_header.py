@@ -15,7 +15,7 @@ from typing import Any
 
 from fltune.export.literals import c_double_literal, c_float_literal
 
-__all__ = ["CField", "c_fields", "render_c_files", "RUNTIME_FILES"]
+__all__ = ["CField", "c_fields", "c_verification", "render_c_files", "RUNTIME_FILES"]
 
 RUNTIME_FILES = ("fltune_controller.h", "fltune_controller.c")
 _DEFLECTION_CODES = {"off": "FLTUNE_DEFLECTION_OFF", "first-order": "FLTUNE_DEFLECTION_FIRST_ORDER",
@@ -79,8 +79,10 @@ def c_fields(data: dict[str, Any]) -> list[CField]:
         _int("deflection_table_len", str(n_tab), "points in the deflection table"),
         _int("deflection_table_uniform", "1" if data["deflection_table_uniform"] else "0",
              "1: equal steps (index arithmetic), 0: binary search"),
-        _array("deflection_table_theta_rad", tth, f"[{cap}]", "theta_d grid, rad, increasing"),
-        _array("deflection_table_offset_rad", toff, f"[{cap}]", "theta_e(theta_d), rad (eq. 15)"),
+        _array("deflection_table_theta_rad", tth, "[FLTUNE_DEFLECTION_TABLE_CAPACITY]",
+               f"theta_d grid, rad, increasing ({cap} points)"),
+        _array("deflection_table_offset_rad", toff, "[FLTUNE_DEFLECTION_TABLE_CAPACITY]",
+               "theta_e(theta_d), rad (eq. 15)"),
         _real("gravity_compensation_nm", data["gravity_compensation_nm"],
               "c_g in tau_gc = c_g cos(theta), N m"),
         _real("actuator_peak_torque_nm", data["actuator_peak_torque_nm"],
@@ -89,6 +91,27 @@ def c_fields(data: dict[str, Any]) -> list[CField]:
         _int("proxy_start_reference", "1" if data["proxy_start"] == "reference" else "0",
              "1: the first step after a reset puts the proxy on the reference (pid variant)"),
     ]
+
+
+def _c_string(v: Any) -> str:
+    """A C string literal of a hash or version (hex digits, dots, letters; anything else escaped)."""
+    import json
+    return json.dumps("" if v is None else str(v), ensure_ascii=True)
+
+
+def c_verification(block: dict[str, Any] | None) -> dict[str, str]:
+    """The verification block as C macro values: ``FLTUNE_VERIFIED`` 1/0, the counts (0 when no record:
+    C has no null), the hashes and the version as string literals ("" when absent)."""
+    if block is None:
+        from fltune.verify.record import verification_block
+        block = verification_block(None)
+    passed = block.get("passed") is True
+    return {"verified": "1" if passed else "0",
+            "independent_checks_passed": str(int(block.get("independent_checks_passed") or 0)),
+            "independent_checks_total": str(int(block.get("independent_checks_total") or 0)),
+            "params_sha256": _c_string(block.get("params_sha256")),
+            "record_sha256": _c_string(block.get("record_sha256")),
+            "fltune_version": _c_string(block.get("fltune_version"))}
 
 
 def _env():
@@ -118,7 +141,8 @@ def render_c_files(data: dict[str, Any], precision: str = "float") -> dict[str, 
     env = _env()
     fields = c_fields(data)
     ctx = dict(data=data, precision=precision, fields=fields, n_sos=data["filter_n_sections"],
-               table_capacity=max(len(data["deflection_table_theta_rad"]), 1))
+               table_capacity=max(len(data["deflection_table_theta_rad"]), 1),
+               verification=c_verification(data.get("verification")))
     files = {
         "fltune_params.h": env.get_template("fltune_params.h.j2").render(**ctx),
         "fltune_params.c": env.get_template("fltune_params.c.j2").render(**ctx),
