@@ -16,6 +16,32 @@ def _load_params(path: str) -> dict:
     return load_params(path)
 
 
+def _verification(params_file, params_sha256: str, record_file) -> dict:
+    """The export's verification block: checked against RECORD, or marked unverified."""
+    from pathlib import Path
+
+    from fltune.errors import InputError
+    from fltune.verify.record import accept_record, verification_block
+    if record_file is None:
+        echo_err(f"export: {params_file} is NOT verified (no --verified-by): passed false, "
+                 f"FLTUNE_VERIFIED 0")
+        return verification_block(params_sha256)
+    try:
+        record_bytes = Path(record_file).read_bytes()
+        params_bytes = Path(params_file).read_bytes()
+    except FileNotFoundError as exc:
+        raise InputError("file not found", source=str(exc.filename)) from None
+    record, block = accept_record(record_bytes, params_bytes, record_source=str(record_file),
+                                  params_source=str(params_file))
+    if block["params_sha256"] != params_sha256:   # the file changed since it was parsed
+        raise InputError("changed while it was being exported; run again", source=str(params_file))
+    scope = "" if record.get("complete", True) else \
+        " (a partial verify: not every scenario, or a shortened --time-scale; see the record)"
+    echo_err(f"export: verified by {record_file}: passed, {block['independent_checks_passed']}/"
+             f"{block['independent_checks_total']} independent checks{scope}")
+    return block
+
+
 @click.command("export")
 @click.argument("params_file", metavar="PARAMS.yaml", type=click.Path(dir_okay=False))
 @click.option("--format", "fmt", type=click.Choice(["yaml", "json", "ros2", "c"]), default="yaml",
@@ -35,8 +61,14 @@ def _load_params(path: str) -> dict:
               help="Duration of the test-vector run, s.")
 @click.option("--plant", type=click.Choice(["auto", "sim", "rigid"]), default="auto", show_default=True,
               help="Plant of the test-vector run: fltune.sim on the embedded model, or a rigid joint.")
+@click.option("--verified-by", "record_file", type=click.Path(dir_okay=False), default=None,
+              metavar="RECORD",
+              help="Verification record (fltune verify --record, or a metrics.json) that judged "
+                   "PARAMS.yaml: its SHA-256 must match and verify must have passed (else exit 2); "
+                   "the export is then marked verified. Without it: passed false, FLTUNE_VERIFIED 0.")
 @handle_errors
-def command(params_file, fmt, output, precision, controller, node, vectors, duration, plant):
+def command(params_file, fmt, output, precision, controller, node, vectors, duration, plant,
+            record_file):
     """Export PARAMS.yaml for a runtime: flat YAML/JSON (fltune_params: 1), ROS 2 parameters, or C
     (fltune_params.h/.c + the reference runtime fltune_controller.h/.c).
 
@@ -47,9 +79,11 @@ def command(params_file, fmt, output, precision, controller, node, vectors, dura
     from fltune.export import render_exports
     from fltune.fileio import atomic_write_text
 
-    params = _load_params(params_file)
+    from fltune.cli.verify import load_judged_params
+    params, params_sha256 = load_judged_params(params_file)
+    verification = _verification(params_file, params_sha256, record_file)
     texts = render_exports(params, (fmt,), precision, controller=controller, node=node,
-                           source=str(params_file))
+                           source=str(params_file), verification=verification)
     vec_text = None
     if vectors is not None:
         from fltune.export.vectors import make_test_vectors, render_csv

@@ -2,9 +2,12 @@
 
 With no argument it runs the bundled paper recipe (``fltune/recipes/paper-al-beam.yaml``). Every
 artefact goes into DIR (default ``./fltune-out``): ``model.yaml``, ``params.yaml``, ``verify/``
-(report.html, metrics.json, plots), ``export/`` (every format) and ``tune-summary.json``; a summary table
-goes to stderr. Exit 0 when verify passed, 1 when a check failed (the artefacts are still written so
-they can be inspected; ``--strict`` skips the export then), 2 on bad input.
+(report.html, metrics.json, plots), ``verification.json`` (the verification record of params.yaml),
+``export/`` (every format, marked verified by that record) and ``tune-summary.json``; a summary table
+goes to stderr. Exit 0 when verify passed, 1 when a check failed, 2 on bad input. When verify failed,
+NO export is written (a stale ``export/`` is removed) unless ``--allow-unverified`` is given; the
+exports are then marked ``passed: false`` / ``FLTUNE_VERIFIED 0``. The export set is staged and renamed
+into place as a whole.
 
 Default run time: a few minutes at most on 2 cores (docs/verify.md, "fltune tune"): design, the four
 scenarios at full length and ``--monte-carlo 16`` samples in-process (``--jobs 1``: a spawned worker
@@ -42,23 +45,31 @@ def bundled_recipe() -> Path:
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed for verify.")
 @click.option("--modes", type=click.IntRange(min=1, max=10), default=3, show_default=True,
               help="Flexible modes in the model.")
-@click.option("--strict", is_flag=True, help="Skip the export when a verify check fails.")
+@click.option("--strict", is_flag=True,
+              help="Skip the export when a verify check fails (the default now; kept for scripts).")
+@click.option("--allow-unverified", "allow_unverified", is_flag=True,
+              help="Write the exports even when verify failed, marked unverified (passed: false, "
+                   "FLTUNE_VERIFIED 0: the C header then builds only with -DFLTUNE_ALLOW_UNVERIFIED).")
 @click.option("--time-scale", type=click.FloatRange(min=0.05, max=10.0), default=1.0, show_default=True,
               help="Scale verify's hold/contact/recovery durations.")
 @handle_errors
-def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, time_scale):
+def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, allow_unverified, time_scale):
     """Robot description -> model -> FL-VB-PSMC parameters -> verification -> firmware exports.
 
     Without ROBOT.yaml the bundled paper recipe (paper-al-beam) is used.
     """
-    from fltune.cli.verify import Progress, summary_lines
+    from fltune.cli.verify import Progress, summary_lines, write_record
     from fltune.design import design_parameters
-    from fltune.export import write_exports
     from fltune.fileio import atomic_write_text, dump_json, dump_yaml
+    from fltune.verify.record import RECORD_FILE, sha256_hex
     from fltune.model import build_model
     from fltune.robot import load_robot
     from fltune.verify import run_verify
 
+    if strict and allow_unverified:
+        from fltune.errors import InputError
+        raise InputError("--strict and --allow-unverified contradict each other; give one",
+                         field="--allow-unverified")
     path = Path(robot_file) if robot_file else bundled_recipe()
     out = Path(out_dir)
     ensure_output_dir(out, "--out")
@@ -74,15 +85,18 @@ def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, time_sc
     timings["design_s"] = t2 - t1
     # write model and params only after both succeeded (no half-written run on bad input)
     atomic_write_text(out / "model.yaml", dump_yaml(model.to_dict()))
-    atomic_write_text(out / "params.yaml", dump_yaml(params))
+    params_bytes = dump_yaml(params).encode("utf-8")
+    atomic_write_text(out / "params.yaml", params_bytes.decode("utf-8"))
     bar = Progress(enabled=sys.stderr.isatty())
     result = run_verify(params, monte_carlo=monte_carlo, jobs=jobs, seed=seed, report_dir=out / "verify",
                         progress=bar, time_scale=time_scale)
     t3 = time.perf_counter()
     timings["verify_s"] = t3 - t2
-    exported = []
-    if result.passed or not strict:
-        exported = write_exports(params, out / "export")
+    record, record_bytes = write_record(result, sha256_hex(params_bytes), params_file="params.yaml",
+                                        record_path=out / RECORD_FILE, report_dir=out / "verify",
+                                        field="--out")
+    exported, gate_note = export_stage(params, params_bytes, record, record_bytes, out / "export",
+                                       allow_unverified=allow_unverified)
     t4 = time.perf_counter()
     timings["export_s"] = t4 - t3
     for w in result.warnings:
@@ -105,12 +119,17 @@ def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, time_sc
         ("model", str(out / "model.yaml")),
         ("parameters", str(out / "params.yaml")),
         ("report", str(out / "verify" / "report.html")),
-        ("exports", f"{len(exported)} files in {out / 'export'}" if exported else "skipped (--strict, verify failed)"),
+        ("verification record", str(out / RECORD_FILE)),
+        ("exports", (f"{len(exported)} files in {out / 'export'}"
+                     f"{'' if record['passed'] else ' (UNVERIFIED: FLTUNE_VERIFIED 0)'}")
+         if exported else "none (verify failed; --allow-unverified writes them marked unverified)"),
         ("time", " ".join(f"{k[:-2]} {v:.1f}s" for k, v in timings.items())),
     ]
     summary = {"robot": str(path), "passed": result.passed, "artefacts": {
         "model": "model.yaml", "params": "params.yaml", "report": "verify/report.html",
-        "metrics": "verify/metrics.json", "exports": [str(p.relative_to(out)) for p in exported]},
+        "metrics": "verify/metrics.json", "verification_record": RECORD_FILE,
+        "exports": [str(p.relative_to(out)) for p in exported]},
+        "exports_verified": bool(exported) and bool(record["passed"]),
         "failed_checks": [c.name for c in result.checks if not c.passed],
         "paper_comparison": [{"claim": e["claim"], "reappeared": e["reappeared"]} for e in result.paper_comparison]}
     atomic_write_text(out / "tune-summary.json", dump_json(summary))
@@ -122,4 +141,45 @@ def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, time_sc
     if not result.passed:
         echo_err("verify FAILED: do not flash these parameters before the failed checks are understood "
                  "(see the report)")
+    if gate_note:
+        echo_err(gate_note)
     sys.exit(0 if result.passed else 1)
+
+
+def export_stage(params: dict, params_bytes: bytes, record: dict, record_bytes: bytes, export_dir,
+                 *, allow_unverified: bool = False) -> tuple[list[Path], str]:
+    """Tune's export gate: the export set of ``params`` verified by ``record``, or none.
+
+    Parameters
+    ----------
+    params : dict
+        The parameter set, whose file bytes are ``params_bytes`` (what verify judged).
+    params_bytes, record_bytes : bytes
+        Bytes of ``params.yaml`` and of the record file tune wrote (their SHA-256 go into the exports).
+    record : dict
+        The verification record of ``params_bytes``.
+    export_dir : path
+        ``DIR/export``: replaced as a whole (staged, then renamed).
+    allow_unverified : bool
+        Write the set even when the record did not pass (marked ``passed: false``).
+
+    Returns
+    -------
+    (files, note)
+        The files written (empty when gated) and a one-line note for stderr ("" when verified).
+    """
+    from fltune.export import remove_export_set, write_export_set
+    from fltune.verify.record import failed_check_count, sha256_hex, verification_block
+
+    block = verification_block(sha256_hex(params_bytes), record, sha256_hex(record_bytes))
+    n_fail, n_all = failed_check_count(record), len(record.get("checks", []))
+    if record["passed"]:
+        return write_export_set(params, export_dir, source="params.yaml", verification=block), ""
+    if allow_unverified:
+        files = write_export_set(params, export_dir, source="params.yaml", verification=block)
+        return files, (f"tune: verify failed ({n_fail} of {n_all} checks): exports written UNVERIFIED "
+                       f"(--allow-unverified; passed: false, FLTUNE_VERIFIED 0) in {export_dir}")
+    stale = remove_export_set(export_dir)
+    return [], (f"tune: verify failed ({n_fail} of {n_all} checks): NO export written"
+                f"{f' (removed {len(stale)} stale export files)' if stale else ''}; "
+                f"--allow-unverified writes them marked unverified")

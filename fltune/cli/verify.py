@@ -76,12 +76,62 @@ def summary_lines(result) -> list[str]:
     return lines
 
 
+def load_judged_params(path) -> tuple[dict, str]:
+    """(params, SHA-256 of the file's bytes): the bytes judged are the bytes hashed.
+
+    The file is hashed before and after parsing; a file that changed in between is bad input (exit 2)
+    rather than a record naming bytes that were never judged.
+    """
+    import hashlib
+    from pathlib import Path
+
+    from fltune.errors import InputError
+    from fltune.params import load_params
+
+    def digest():
+        try:
+            return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+        except FileNotFoundError:
+            raise InputError("file not found", source=str(path)) from None
+    before = digest()
+    params = load_params(path)
+    if digest() != before:
+        raise InputError("changed while it was being read; run again on a file that is not being "
+                         "written", source=str(path))
+    return params, before
+
+
+def write_record(result, params_sha256: str, *, params_file: str, overrides: dict | None = None,
+                 record_path=None, report_dir=None, field: str = "--record") -> tuple[dict, bytes]:
+    """Build the verification record of ``result`` and write it: to ``record_path`` (when given) and
+    merged into ``report_dir/metrics.json`` (when given). Returns (record, record file bytes)."""
+    from pathlib import Path
+
+    from fltune.cli.common import write_output
+    from fltune.fileio import dump_json
+    from fltune.verify.record import build_record, metrics_with_record
+
+    verify = result.to_dict()
+    record = build_record(verify, params_sha256, params_file=str(params_file),
+                          requirement_overrides=overrides)
+    text = dump_json(record)
+    if report_dir is not None:
+        write_output(Path(report_dir) / "metrics.json", dump_json(metrics_with_record(verify, record)),
+                     field="--report")
+    if record_path is not None:
+        write_output(record_path, text, field=field)
+    return record, text.encode("utf-8")
+
+
 @click.command("verify")
 @click.argument("params_file", metavar="PARAMS.yaml", type=click.Path(dir_okay=False))
 @click.option("--scenario", "scenarios", multiple=True, type=click.Choice(SCENARIOS),
               help="Run only these scenarios (repeatable; default: all).")
 @click.option("--report", "report_dir", type=click.Path(file_okay=False),
               help="Write report.html, metrics.json and PNG plots into this directory.")
+@click.option("--record", "record_file", type=click.Path(dir_okay=False), default=None,
+              help="Write the verification record (JSON, fltune-verification/1: SHA-256 of PARAMS, "
+                   "verdict, checks) to this file, for fltune export --verified-by.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON on stdout.")
 @click.option("--monte-carlo", "monte_carlo", type=click.IntRange(min=0), default=0, show_default=True,
               help="Monte Carlo samples in the robustness scenario (0: payload corners only).")
@@ -95,24 +145,34 @@ def summary_lines(result) -> list[str]:
               help="Override a requirement (docs/verify.md keys), e.g. --require tip_error_m=0.001; "
                    "VALUE 'null' disables the check.")
 @handle_errors
-def command(params_file, scenarios, report_dir, as_json, monte_carlo, jobs, seed, time_scale, require):
+def command(params_file, scenarios, report_dir, record_file, as_json, monte_carlo, jobs, seed, time_scale,
+            require):
     """Verify a parameter set: discrete closed-loop poles and margins, the paper's free-motion,
     collision and human-push experiments and robustness in nonlinear simulation; pass/fail checks.
 
     Exit code 0 when every check passes, 1 when any fails, 2 on bad input.
     """
-    from fltune.params import load_params
+    from pathlib import Path
+
     from fltune.fileio import dump_json
     from fltune.verify import run_verify
 
     overrides = parse_requirements(require)
-    params = load_params(params_file)
+    params, params_sha256 = load_judged_params(params_file)
     if report_dir:
         ensure_output_dir(report_dir, "--report")
+    if record_file:
+        if Path(record_file).is_dir():
+            from fltune.errors import InputError
+            raise InputError("must be a file, got a directory", field="--record", source=str(record_file))
+        ensure_output_dir(Path(record_file).parent, "--record")
     bar = Progress(enabled=(not as_json) and sys.stderr.isatty())
     result = run_verify(params, scenarios=list(scenarios) or None, monte_carlo=monte_carlo, jobs=jobs,
                         seed=seed, report_dir=report_dir, progress=bar, time_scale=time_scale,
                         requirements=overrides)
+    if record_file or report_dir:
+        write_record(result, params_sha256, params_file=params_file, overrides=overrides,
+                     record_path=record_file, report_dir=report_dir)
     if as_json:
         click.echo(dump_json(result.to_dict()), nl=False)
     else:
@@ -122,4 +182,6 @@ def command(params_file, scenarios, report_dir, as_json, monte_carlo, jobs, seed
             echo_err(line)
         if report_dir:
             echo_err(f"report: {report_dir}/report.html")
+        if record_file:
+            echo_err(f"record: {record_file} (params sha256 {params_sha256})")
     sys.exit(0 if result.passed else 1)
