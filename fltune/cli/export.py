@@ -16,16 +16,16 @@ def _load_params(path: str) -> dict:
     return load_params(path)
 
 
-def _verification(params_file, params_sha256: str, record_file) -> dict:
-    """The export's verification block: checked against RECORD, or marked unverified."""
+def _verification(params_file, params_sha256: str, record_file) -> tuple[dict, str]:
+    """The export's verification block (checked against RECORD, or marked unverified) and a one-line
+    note for stderr."""
     from pathlib import Path
 
     from fltune.errors import InputError
     from fltune.verify.record import accept_record, verification_block
     if record_file is None:
-        echo_err(f"export: {params_file} is NOT verified (no --verified-by): passed false, "
-                 f"FLTUNE_VERIFIED 0")
-        return verification_block(params_sha256)
+        return verification_block(params_sha256), (f"export: {params_file} is NOT verified (no "
+                                                    f"--verified-by): passed false, FLTUNE_VERIFIED 0")
     try:
         record_bytes = Path(record_file).read_bytes()
         params_bytes = Path(params_file).read_bytes()
@@ -37,9 +37,8 @@ def _verification(params_file, params_sha256: str, record_file) -> dict:
         raise InputError("changed while it was being exported; run again", source=str(params_file))
     scope = "" if record.get("complete", True) else \
         " (a partial verify: not every scenario, or a shortened --time-scale; see the record)"
-    echo_err(f"export: verified by {record_file}: passed, {block['independent_checks_passed']}/"
-             f"{block['independent_checks_total']} independent checks{scope}")
-    return block
+    return block, (f"export: verified by {record_file}: passed, {block['independent_checks_passed']}/"
+                   f"{block['independent_checks_total']} independent checks{scope}")
 
 
 @click.command("export")
@@ -81,7 +80,7 @@ def command(params_file, fmt, output, precision, controller, node, vectors, dura
 
     from fltune.cli.verify import load_judged_params
     params, params_sha256 = load_judged_params(params_file)
-    verification = _verification(params_file, params_sha256, record_file)
+    verification, note = _verification(params_file, params_sha256, record_file)
     texts = render_exports(params, (fmt,), precision, controller=controller, node=node,
                            source=str(params_file), verification=verification)
     vec_text = None
@@ -109,3 +108,4 @@ def command(params_file, fmt, output, precision, controller, node, vectors, dura
     if vec_text is not None:
         atomic_write_text(vectors, vec_text)
         echo_err(f"wrote {vectors} ({vs.n} samples; plant: {vs.plant})")
+    echo_err(note)
