@@ -11,11 +11,6 @@ _DEFAULT_NAMES = {"yaml": "fltune_params.yaml", "json": "fltune_params.json",
 from fltune.control.factory import CONTROLLER_NAMES as _VARIANTS  # noqa: E402  (light: no numpy)
 
 
-def _load_params(path: str) -> dict:
-    from fltune.params import load_params
-    return load_params(path)
-
-
 def _verification(params_file, params_sha256: str, record_file) -> tuple[dict, str]:
     """The export's verification block (checked against RECORD, or marked unverified) and a one-line
     note for stderr."""
