@@ -266,6 +266,12 @@ def test_tune_export_stage_chains_a_passing_record(setup, tmp_path):
     assert note == "" and len(files) == 7 and not (edir / "stale.txt").exists()
     for fmt, b in _blocks(edir).items():
         assert b["passed"] is True and b["params_sha256"] == sha(pf) and b["record_sha256"] == sha(good), fmt
+    # tune's set is byte for byte what `fltune export --verified-by` makes of the same two files
+    cli = tmp_path / "cli"
+    assert all(r.exit_code == 0 for r in _export_all(pf, cli, "--verified-by", good))
+    for f in files:
+        assert f.read_bytes() == (cli / f.relative_to(edir)).read_bytes(), f.name
     files, note = export_stage(params, pf.read_bytes(), json.loads(bad.read_text()), bad.read_bytes(), edir)
     assert files == [] and "NO export written" in note and not (edir / "fltune_params.yaml").exists()
     assert not any(p.name.startswith(".") for p in tmp_path.iterdir())   # no staging left behind
+    assert (cli / "fltune_params.yaml").is_file()   # only the set's own directory was touched
