@@ -179,7 +179,9 @@ def test_monte_carlo_reproducible_and_job_independent(params, params_file):
                    jobs=2).to_dict()["scenarios"]["robustness"]
     from fltune.fileio import dump_json
     b = json.loads(dump_json(b))          # the same plain-JSON conversion as --json
-    assert a["n_samples"] == 1 + len({robot.payload.mass_kg, lo, hi})
+    # corners: the nominal point and each uncertain quantity at each end of its range, one at a time
+    # (payload 0 and 0.05 kg, E, damping and friction factors), plus the one Monte Carlo sample
+    assert a["n_samples"] == 1 + (1 + len({lo, hi} - {robot.payload.mass_kg}) + 2 * 3)
     assert json.dumps(a, sort_keys=True, default=str) == json.dumps(b, sort_keys=True, default=str)
 
 

@@ -71,8 +71,7 @@ def summary_lines(result) -> list[str]:
         if e["observed"] and e["reappeared"] is not None:
             lines.append(f"            {e['observed']}")
     lines.append("")
-    n_ok = sum(c.passed for c in result.checks)
-    lines.append(f"verify: {'PASSED' if result.passed else 'FAILED'} ({n_ok}/{len(result.checks)} checks)")
+    lines.append(result.verdict)   # independent checks and re-checked design constraints counted apart
     return lines
 
 

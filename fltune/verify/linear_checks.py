@@ -12,6 +12,9 @@ of what design reported, for the nominal payload and for the ends of ``payload.m
   (``-K_s BP G`` broken at v_c), from the frequency response on a dense grid up to Nyquist
   (:func:`fltune.strain_gain.margins_from_response`);
 - the band-pass contains the first flexible mode of the joint-controlled link (K_s = 0) for every payload;
+- check kinds (:mod:`fltune.verify.checks`): the band, the strain-loop margins and the pole damping
+  floor restate design's own constraints on the same model (``restated``); stability with and without
+  the delay, the first-mode damping and the joint-loop margins are ``linear``;
 - the small-gain and circle-criterion status as design recorded them (informational: the paper's own
   K_s is not small-gain certified in general, and the circle criterion cannot certify a PID with an
   integrator globally).
@@ -144,18 +147,19 @@ def linear_checks(models: list, params: dict, req) -> tuple[dict[str, Any], list
     delayed = [loop_analysis(m, params, delay=True, margins=False) for m in models]
     checks: list[Check] = []
 
-    def add_min(name, value, limit, unit, detail):      # a disabled requirement (None) is skipped
+    def add_min(name, value, limit, unit, detail, kind="linear"):  # a disabled requirement (None) is skipped
         if limit is not None:
-            checks.append(check_min(name, value, limit, unit, detail))
+            checks.append(check_min(name, value, limit, unit, detail, kind=kind))
     fmt = lambda c: f"payload {c['payload_mass_kg']:g} kg"  # noqa: E731
     checks.append(check_true("linear.stable", all(c["stable"] for c in cases),
                              "discrete closed loop, every payload: max |z| = "
-                             + ", ".join(f"{c['spectral_radius']:.6f}" for c in cases)))
+                             + ", ".join(f"{c['spectral_radius']:.6f}" for c in cases), kind="linear"))
     checks.append(check_true("linear.stable_with_delay", all(c["stable"] for c in delayed),
-                             "same with a one-sample torque delay"))
+                             "same with a one-sample torque delay", kind="linear"))
     worst = min(cases, key=lambda c: c["min_damping_ratio"])
     add_min("linear.min_damping_ratio", worst["min_damping_ratio"],
-            req["min_damping_ratio"], "1", f"every closed-loop pole, worst: {fmt(worst)}")
+            req["min_damping_ratio"], "1", f"every closed-loop pole, worst: {fmt(worst)}",
+            kind="restated")       # design's damping floor on the same model
     ks = float(params["strain_feedback"]["gain"])
     if ks != 0.0:
         worst1 = min(cases, key=lambda c: c["first_mode_damping_ratio"])
@@ -166,13 +170,14 @@ def linear_checks(models: list, params: dict, req) -> tuple[dict[str, Any], list
         checks.append(check_true("linear.filter_band_contains_first_mode", all(c["in_band"] for c in cases),
                                  "band {:.3g}-{:.3g} Hz; first mode (K_s = 0): ".format(
                                      params["filter"]["low_hz"], params["filter"]["high_hz"])
-                                 + ", ".join(f"{c['first_mode_open_hz']:.3f} Hz ({fmt(c)})" for c in cases)))
+                                 + ", ".join(f"{c['first_mode_open_hz']:.3f} Hz ({fmt(c)})" for c in cases),
+                                 kind="restated"))
         wsm = min(cases, key=lambda c: c["strain_margins"]["gm_db"])
         add_min("linear.strain_gain_margin_db", wsm["strain_margins"]["gm_db"],
-                req["strain_gain_margin_db"], "dB", f"-K_s BP G at v_c, worst: {fmt(wsm)}")
+                req["strain_gain_margin_db"], "dB", f"-K_s BP G at v_c, worst: {fmt(wsm)}", kind="restated")
         wsp = min(cases, key=lambda c: c["strain_margins"]["pm_deg"])
         add_min("linear.strain_phase_margin_deg", wsp["strain_margins"]["pm_deg"],
-                req["strain_phase_margin_deg"], "deg", f"worst: {fmt(wsp)}")
+                req["strain_phase_margin_deg"], "deg", f"worst: {fmt(wsp)}", kind="restated")
     wjm = min(cases, key=lambda c: c["joint_margins"]["gm_db"])
     add_min("linear.joint_gain_margin_db", wjm["joint_margins"]["gm_db"],
             req["joint_gain_margin_db"], "dB",

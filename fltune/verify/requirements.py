@@ -22,12 +22,19 @@ REQUIREMENT_KEYS: dict[str, tuple[Any, str, str]] = {
     "tip_error_m": (0.002, "m", "max tip distance from the commanded ray after settling, nominal "
                     "payload, with deflection compensation (paper Fig. 4: 2 mm)"),
     "velocity_tolerance": (0.05, "1", "max joint speed may exceed V by this fraction (eq. 6 bound)"),
+    "max_joint_speed_rad_s": (None, "rad/s", "the joint-speed requirement V_req: every checked joint speed "
+                              "<= V_req (1 + velocity_tolerance); default: the robot file's "
+                              "controller.velocity_limit (not checked when that is infinite), never the V "
+                              "of the parameter set being judged"),
     "recovery_overshoot_rad": (math.radians(1.0), "rad", "max overshoot past the reference after a "
                                "release (paper: overdamped recovery), 1 deg"),
     "residual_vibration_strain": (None, "1", "max strain half peak-to-peak after settling; default: "
                                   "the first-mode strain whose tip amplitude is tip_error_m / 2"),
     "min_damping_ratio": (None, "1", "min damping ratio of every closed-loop pole of the discrete "
                           "loop; default: half the smallest structural damping ratio of the link"),
+    "min_damping_ratio_relative": (0.5, "1", "min damping ratio of every closed-loop pole divided by the "
+                                   "smallest structural damping ratio of the same (perturbed) plant, "
+                                   "every robustness sample and corner"),
     "first_mode_damping_ratio": (None, "1", "min closed-loop damping of the first flexible mode, "
                                  "every payload; default: twice the link's structural first-mode "
                                  "damping ratio (the strain feedback must at least double it)"),
@@ -41,13 +48,42 @@ REQUIREMENT_KEYS: dict[str, tuple[Any, str, str]] = {
                                       "default V * 5/3 (paper: 5 rad/s for V = 3)"),
     "max_contact_force_n": (None, "N", "max peak contact force of fl-vb-psmc in the collision "
                             "scenario; default: not checked"),
-    "robust_tip_error_m": (None, "m", "max tip error over the robustness samples; default: not "
-                           "checked (payload mismatch moves the static deflection by design)"),
+    "robust_tip_error_m": (None, "m", "max tip error over the robustness samples and corners; "
+                           "default: tip_error_m (null disables; nominal_only on tip_error_m skips it)"),
 }
 
 
 #: keys of the shared ``requirements`` section read by other stages (not warned about)
 OTHER_STAGE_KEYS = frozenset({"human_band_hz"})
+
+#: requirements that hold over the declared uncertainty (every robustness sample and corner) unless
+#: the robot file marks them ``{value: ..., nominal_only: true}``
+ROBUST_KEYS = ("tip_error_m", "max_joint_speed_rad_s", "velocity_tolerance", "residual_vibration_strain",
+               "min_damping_ratio", "min_damping_ratio_relative", "recovery_overshoot_rad")
+
+
+def _split_marked(given: dict, src: str) -> tuple[dict, set]:
+    """``key: {value: v, nominal_only: b}`` entries -> ``key: v`` and the set of nominal-only keys."""
+    out, nominal = {}, set()
+    for key, v in given.items():
+        if isinstance(v, dict) and key in REQUIREMENT_KEYS:
+            extra = set(v) - {"value", "nominal_only"}
+            if extra or "value" not in v:
+                raise InputError("a marked requirement is {value: NUMBER, nominal_only: true|false}, got "
+                                 f"keys {sorted(v)}", field=f"requirements.{key}", source=src)
+            flag = v.get("nominal_only", False)
+            if not isinstance(flag, bool):
+                raise InputError(f"nominal_only must be true or false, got {flag!r}",
+                                 field=f"requirements.{key}.nominal_only", source=src)
+            if flag and key not in ROBUST_KEYS:
+                raise InputError(f"nominal_only applies to {', '.join(ROBUST_KEYS)} only",
+                                 field=f"requirements.{key}.nominal_only", source=src)
+            if flag:
+                nominal.add(key)
+            out[key] = v["value"]
+        else:
+            out[key] = v
+    return out, nominal
 
 
 @dataclass(frozen=True)
@@ -59,17 +95,25 @@ class Requirements:
     values : key -> threshold (float, or None when the check is disabled).
     sources : key -> ``"robot file"`` | ``"--require"`` | ``"default"`` | ``"derived"``.
     warnings : unknown keys (with hints).
+    nominal_only : keys the robot file marks ``nominal_only: true`` (checked at the nominal point only).
     """
     values: dict[str, float | None]
     sources: dict[str, str]
     warnings: tuple[str, ...] = field(default_factory=tuple)
+    nominal_only: frozenset = field(default_factory=frozenset)
 
     def __getitem__(self, key: str) -> float | None:
         return self.values[key]
 
+    def robust(self, key: str) -> bool:
+        """True when requirement ``key`` applies over the declared uncertainty (not nominal-only)."""
+        return key in ROBUST_KEYS and key not in self.nominal_only
+
     def to_dict(self) -> dict[str, Any]:
         return {k: {"value": self.values[k], "source": self.sources[k],
-                    "unit": REQUIREMENT_KEYS[k][1]} for k in REQUIREMENT_KEYS}
+                    "unit": REQUIREMENT_KEYS[k][1],
+                    **({"nominal_only": k in self.nominal_only} if k in ROBUST_KEYS else {})}
+                for k in REQUIREMENT_KEYS}
 
 
 def _first_mode_strain_per_tip(model) -> float:
@@ -89,7 +133,9 @@ def resolve_requirements(robot, model=None, source: str | None = None,
     robot : fltune.robot.Robot (its ``requirements`` mapping is read).
     model : fltune.model.Model, optional; needed for the derived residual-vibration default.
     source : file name for error messages.
-    velocity_limit_rad_s : the parameter set's V (default: the robot file's), rad/s.
+    velocity_limit_rad_s : ignored (kept for callers): no requirement derives from the parameter set
+        being judged; the joint-speed requirement and the collision's higher V derive from the robot
+        file's ``controller.velocity_limit``.
     overrides : key -> value applied over the robot file's section (``fltune verify --require``);
         their source is ``"--require"``.
 
@@ -98,8 +144,8 @@ def resolve_requirements(robot, model=None, source: str | None = None,
     InputError
         A known key whose value is not a finite positive number (``null`` disables a check).
     """
-    given = dict(getattr(robot, "requirements", None) or {})
     src = source or getattr(robot, "source", None) or "<robot>"
+    given, nominal_only = _split_marked(dict(getattr(robot, "requirements", None) or {}), src)
     overrides = dict(overrides or {})
     for key in overrides:
         if key not in REQUIREMENT_KEYS:
@@ -141,8 +187,15 @@ def resolve_requirements(robot, model=None, source: str | None = None,
     if values["first_mode_damping_ratio"] is None and sources["first_mode_damping_ratio"] == "default":
         values["first_mode_damping_ratio"] = 2.0 * float(robot.link.damping_for_mode(0))
         sources["first_mode_damping_ratio"] = "derived"
+    v_robot = float(robot.controller.velocity_limit_rad_s)
+    if values["max_joint_speed_rad_s"] is None and sources["max_joint_speed_rad_s"] == "default" \
+            and math.isfinite(v_robot):
+        values["max_joint_speed_rad_s"] = v_robot
+        sources["max_joint_speed_rad_s"] = "derived"
     if values["collision_high_velocity_rad_s"] is None and sources["collision_high_velocity_rad_s"] == "default":
-        v = velocity_limit_rad_s if velocity_limit_rad_s is not None else robot.controller.velocity_limit_rad_s
-        values["collision_high_velocity_rad_s"] = float(v) * 5.0 / 3.0
+        values["collision_high_velocity_rad_s"] = v_robot * 5.0 / 3.0
         sources["collision_high_velocity_rad_s"] = "derived"
-    return Requirements(values, sources, tuple(warnings))
+    if values["robust_tip_error_m"] is None and sources["robust_tip_error_m"] == "default":
+        values["robust_tip_error_m"] = values["tip_error_m"]
+        sources["robust_tip_error_m"] = "derived"
+    return Requirements(values, sources, tuple(warnings), frozenset(nominal_only))

@@ -1,32 +1,41 @@
-"""Robustness: perturbed plants against the nominal controller, Monte Carlo and payload corners.
+"""Robustness: the requirements over the declared uncertainty, at corners and Monte Carlo samples.
 
 Each sample is a perturbed :class:`~fltune.robot.Robot` (``dataclasses.replace``) rebuilt into a model
 with :func:`fltune.model.build_model` (same number of modes); the controller keeps the nominal
-parameters. Tolerances (docs/verify.md):
+parameters. The uncertain quantities are one table, :data:`UNCERTAIN` (docs/verify.md):
 
 - payload mass uniform over ``payload.mass_range`` (the nominal mass when no range is given);
 - Young's modulus x U(0.95, 1.05);
 - modal damping ratios x log-uniform(0.5, 2);
 - joint viscous and Coulomb friction x U(0.5, 1.5);
-- a one-sample computation delay in every robustness run (the conservative end).
 
-Sample ``i`` draws from ``numpy.random.default_rng([seed, i])``, so a sample does not depend on which
-worker runs it or on how many there are: results are identical with 1 or 2 jobs. Without Monte Carlo
-(N = 0) the payload corners (nominal, min, max of the range) with nominal tolerances are run.
+and a one-sample computation delay in every robustness run (the conservative end).
+
+**Corners** (:func:`corner_perturbations`): the nominal point, then each uncertain quantity at each end
+of its range, one at a time, the others nominal (``1 + 2 n`` points at most, not the ``2^n`` vertices).
+Monte Carlo sample ``i`` draws from ``numpy.random.default_rng([seed, i])``, so a sample does not depend
+on which worker runs it or on how many there are. A new uncertain quantity is one more
+:class:`Uncertain` entry in the table.
+
+Every limit of :func:`robustness_checks` comes from the requirements alone: the same number judges
+every sample; nothing is scaled by the sample it judges. A relative damping floor is its own
+requirement (``min_damping_ratio_relative``) with its own check.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, Callable
 
 import numpy as np
 
 from .checks import Check, check_max, check_min, check_true
 
-__all__ = ["sample_perturbation", "corner_perturbations", "perturbed_robot", "aggregate", "robustness_checks",
-           "TOLERANCES"]
+__all__ = ["Uncertain", "UNCERTAIN", "sample_perturbation", "corner_perturbations", "perturbed_robot",
+           "structural_damping_floor", "aggregate", "robustness_checks", "TOLERANCES", "WORST",
+           "CORNER_WORST"]
 
 TOLERANCES = {"youngs_modulus": (0.95, 1.05), "damping": (0.5, 2.0), "friction": (0.5, 1.5),
               "delay_samples": 1}
@@ -38,56 +47,139 @@ def _mass_range(robot) -> tuple[float, float]:
     return (float(r[0]), float(r[1])) if r else (m, m)
 
 
+def _apply_payload(robot, m):
+    return dataclasses.replace(robot, payload=dataclasses.replace(robot.payload, mass_kg=float(m)))
+
+
+def _apply_youngs(robot, f):
+    return dataclasses.replace(robot, link=dataclasses.replace(
+        robot.link, youngs_modulus_pa=robot.link.youngs_modulus_pa * f))
+
+
+def _apply_damping(robot, f):
+    return dataclasses.replace(robot, link=dataclasses.replace(
+        robot.link, damping_ratio=tuple(z * f for z in robot.link.damping_ratio)))
+
+
+def _apply_friction(robot, f):
+    return dataclasses.replace(robot, joint=dataclasses.replace(
+        robot.joint, viscous_friction_nm_s_rad=robot.joint.viscous_friction_nm_s_rad * f,
+        coulomb_friction_nm=robot.joint.coulomb_friction_nm * f))
+
+
+@dataclass(frozen=True)
+class Uncertain:
+    """One uncertain quantity of the plant.
+
+    Attributes
+    ----------
+    key : perturbation key (``scenarios.robustness.samples[i].perturbation[key]``).
+    label : words for the report.
+    nominal : robot -> nominal value. bounds : robot -> (low, high).
+    draw : ``"uniform"`` or ``"log-uniform"`` (Monte Carlo distribution over the bounds).
+    apply : (robot, value) -> perturbed robot.
+    """
+    key: str
+    label: str
+    nominal: Callable
+    bounds: Callable
+    draw: str
+    apply: Callable
+
+
+#: the declared uncertainty; the order is the Monte Carlo draw order (keeps samples reproducible)
+UNCERTAIN: tuple[Uncertain, ...] = (
+    Uncertain("payload_mass_kg", "payload mass (kg)", lambda r: float(r.payload.mass_kg), _mass_range,
+              "uniform", _apply_payload),
+    Uncertain("youngs_factor", "Young's modulus factor", lambda r: 1.0,
+              lambda r: TOLERANCES["youngs_modulus"], "uniform", _apply_youngs),
+    Uncertain("damping_factor", "structural damping factor", lambda r: 1.0,
+              lambda r: TOLERANCES["damping"], "log-uniform", _apply_damping),
+    Uncertain("friction_factor", "joint friction factor", lambda r: 1.0,
+              lambda r: TOLERANCES["friction"], "uniform", _apply_friction),
+)
+
+
+def _nominal(robot) -> dict[str, float]:
+    return {q.key: float(q.nominal(robot)) for q in UNCERTAIN}
+
+
 def sample_perturbation(robot, seed: int, index: int) -> dict[str, Any]:
     """Monte Carlo sample ``index`` (reproducible from ``(seed, index)`` alone)."""
     rng = np.random.default_rng([int(seed), int(index)])
-    lo, hi = _mass_range(robot)
-    e_lo, e_hi = TOLERANCES["youngs_modulus"]
-    d_lo, d_hi = TOLERANCES["damping"]
-    f_lo, f_hi = TOLERANCES["friction"]
-    return {"kind": "monte-carlo", "index": int(index),
-            "payload_mass_kg": float(rng.uniform(lo, hi)),
-            "youngs_factor": float(rng.uniform(e_lo, e_hi)),
-            "damping_factor": float(math.exp(rng.uniform(math.log(d_lo), math.log(d_hi)))),
-            "friction_factor": float(rng.uniform(f_lo, f_hi)),
-            "delay_samples": int(TOLERANCES["delay_samples"])}
+    out: dict[str, Any] = {"kind": "monte-carlo", "index": int(index)}
+    for q in UNCERTAIN:
+        lo, hi = q.bounds(robot)
+        if q.draw == "log-uniform":
+            out[q.key] = float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
+        else:
+            out[q.key] = float(rng.uniform(lo, hi))
+    out["delay_samples"] = int(TOLERANCES["delay_samples"])
+    return out
 
 
 def corner_perturbations(robot) -> list[dict[str, Any]]:
-    """Payload corners (nominal, range min, range max) with nominal tolerances and the delay."""
-    from .linear_checks import payload_masses
-    return [{"kind": "payload-corner", "index": i, "payload_mass_kg": m, "youngs_factor": 1.0,
-             "damping_factor": 1.0, "friction_factor": 1.0,
-             "delay_samples": int(TOLERANCES["delay_samples"])}
-            for i, m in enumerate(payload_masses(robot))]
+    """The nominal point, then each uncertain quantity at each end of its range, one at a time.
+
+    An end equal to the nominal value (e.g. no ``payload.mass_range``) adds no corner. Every corner has
+    the one-sample delay. ``corner`` names it: ``"nominal"`` or ``"<key>=min"`` / ``"<key>=max"``.
+    """
+    nom = _nominal(robot)
+    d = int(TOLERANCES["delay_samples"])
+    out = [{"kind": "corner", "index": 0, "corner": "nominal", **nom, "delay_samples": d}]
+    for q in UNCERTAIN:
+        for end, v in zip(("min", "max"), q.bounds(robot)):
+            if abs(float(v) - nom[q.key]) <= 1e-12 * max(1.0, abs(nom[q.key])):
+                continue
+            out.append({"kind": "corner", "index": len(out), "corner": f"{q.key}={end}",
+                        **{**nom, q.key: float(v)}, "delay_samples": d})
+    return out
 
 
 def perturbed_robot(robot, pert: dict[str, Any]):
-    """The robot with a perturbation applied (a new frozen Robot)."""
-    link = dataclasses.replace(
-        robot.link, youngs_modulus_pa=robot.link.youngs_modulus_pa * pert["youngs_factor"],
-        damping_ratio=tuple(z * pert["damping_factor"] for z in robot.link.damping_ratio))
-    joint = dataclasses.replace(
-        robot.joint,
-        viscous_friction_nm_s_rad=robot.joint.viscous_friction_nm_s_rad * pert["friction_factor"],
-        coulomb_friction_nm=robot.joint.coulomb_friction_nm * pert["friction_factor"])
-    payload = dataclasses.replace(robot.payload, mass_kg=float(pert["payload_mass_kg"]))
-    return dataclasses.replace(robot, link=link, joint=joint, payload=payload)
+    """The robot with a perturbation applied (a new frozen Robot); missing keys stay nominal."""
+    nom = _nominal(robot)
+    out = robot
+    for q in UNCERTAIN:
+        v = float(pert.get(q.key, nom[q.key]))
+        if v != nom[q.key] or q.key == "payload_mass_kg":
+            out = q.apply(out, v)
+    return out
 
 
-_WORST = {  # metric -> "max" | "min"
+def structural_damping_floor(robot) -> float:
+    """Smallest positive structural damping ratio of the robot's link (1; 0 when none)."""
+    zs = [float(z) for z in robot.link.damping_ratio if z > 0]
+    return min(zs) if zs else 0.0
+
+
+#: free-motion metric -> "max" | "min" (worst over every sample and corner)
+WORST = {
     "tip_error_max_m": "max", "residual_vibration_strain": "max", "max_joint_velocity_rad_s": "max",
     "overshoot_rad": "max", "peak_torque_nm": "max", "final_error_rad": "max",
-    "linear_min_damping_ratio": "min", "linear_min_damping_ratio_normalised": "min",
+    "linear_min_damping_ratio": "min", "linear_min_damping_ratio_relative": "min",
     "linear_first_mode_damping_ratio": "min",
     "linear_spectral_radius": "max",
 }
+_WORST = WORST  # former name
+
+#: scenario run at the corners -> {metric: "max" | "min"}
+CORNER_WORST = {
+    "collision": {"max_free_joint_velocity_rad_s": "max", "recovery_overshoot_rad": "max",
+                  "peak_contact_force_n": "max", "contact_strain_max": "max"},
+    "human_push": {"max_recovery_velocity_rad_s": "max", "recovery_overshoot_rad": "max",
+                   "residual_vibration_strain": "max", "max_displacement_rad": "max"},
+}
 
 
-def aggregate(samples: list[dict]) -> dict[str, Any]:
-    """Worst case of every metric over the samples, with the index of the sample that gave it."""
+def aggregate(samples: list[dict], table: dict | None = None) -> dict[str, Any]:
+    """Worst case of every metric of ``table`` over the samples, with the sample that gave it.
+
+    ``all_finite`` (every run stayed finite) and, for the free-motion samples, ``all_linear_stable``.
+    """
+    table = WORST if table is None else table
     worst: dict[str, Any] = {}
-    for key, how in _WORST.items():
+    for key, how in table.items():
         vals = [(s["metrics"].get(key, math.nan), i) for i, s in enumerate(samples)]
         vals = [(v, i) for v, i in vals if v is not None and not math.isnan(v)]
         if not vals:
@@ -95,38 +187,88 @@ def aggregate(samples: list[dict]) -> dict[str, Any]:
         v, i = (max if how == "max" else min)(vals)
         worst[key] = {"value": float(v), "sample": samples[i]["perturbation"]}
     worst["all_finite"] = all(s["metrics"].get("finite", False) for s in samples)
-    worst["all_linear_stable"] = all(s["metrics"].get("linear_stable", False) for s in samples)
+    if table is WORST:
+        worst["all_linear_stable"] = all(s["metrics"].get("linear_stable", False) for s in samples)
     return worst
 
 
-def robustness_checks(worst: dict, req, velocity_limit: float, final_error_limit_rad: float,
-                      damping_normalised: bool = True) -> list[Check]:
-    """Worst-case checks (docs/verify.md, "robustness").
+def _where(w: dict) -> str:
+    p = w["sample"]
+    return f"worst at {p.get('corner') or p['kind'] + ' #' + str(p['index'])}"
 
-    With ``damping_normalised`` (the derived ``min_damping_ratio``: half the structural damping), each
-    sample's smallest pole damping is divided by its damping factor before the comparison, so that a
-    plant with half the structural damping is held to half the floor.
+
+def robustness_checks(worst: dict, req, final_error_limit_rad: float, corners: dict | None = None,
+                      **_ignored) -> list[Check]:
+    """Worst-case checks over every sample and corner (docs/verify.md, "Requirements over the uncertainty").
+
+    Parameters
+    ----------
+    worst : :func:`aggregate` of the free-motion samples (corners and Monte Carlo).
+    req : :class:`fltune.verify.requirements.Requirements`; every limit comes from it (and
+        ``final_error_limit_rad``, a constant), never from a sample.
+    final_error_limit_rad : joint error at the end that counts as converged, rad.
+    corners : scenario -> :func:`aggregate` of the corner runs of that scenario (``collision``,
+        ``human_push``), optional.
+
+    A requirement marked ``nominal_only`` gives no check here (the report says so beside it).
     """
     out = [check_true("robustness.all_finite", worst.get("all_finite", False), "every sample's simulation "
-                      "stayed finite"),
+                      "stayed finite", kind="restated"),
            check_true("robustness.linear_stable", worst.get("all_linear_stable", False),
-                      "discrete closed loop of every perturbed plant (with the delay) inside the unit circle")]
-    vt = velocity_limit * (1.0 + req["velocity_tolerance"]) if req["velocity_tolerance"] is not None else math.inf
-    if "max_joint_velocity_rad_s" in worst and math.isfinite(vt):
-        out.append(check_max("robustness.max_joint_velocity_rad_s", worst["max_joint_velocity_rad_s"]["value"],
-                             vt, "rad/s", "worst sample; limit V (1 + velocity_tolerance)"))
-    if "residual_vibration_strain" in worst and req["residual_vibration_strain"] is not None:
-        out.append(check_max("robustness.residual_vibration_strain", worst["residual_vibration_strain"]["value"],
-                             req["residual_vibration_strain"], "1", "worst sample"))
+                      "discrete closed loop of every perturbed plant (with the delay) inside the unit circle",
+                      kind="linear")]
+    vmax, vtol = req["max_joint_speed_rad_s"], req["velocity_tolerance"]
+    speed_robust = req.robust("max_joint_speed_rad_s") and req.robust("velocity_tolerance")
+    vt = vmax * (1.0 + vtol) if (vmax is not None and vtol is not None and speed_robust) else math.inf
+    vdet = f"limit max_joint_speed_rad_s {vmax} rad/s x (1 + velocity_tolerance)"
+
+    def add_max(name, w, key, limit, unit, detail, robust_key):
+        if key in w and limit is not None and math.isfinite(limit) and req.robust(robust_key):
+            out.append(check_max(name, w[key]["value"], limit, unit, f"{detail}; {_where(w[key])}"))
+    add_max("robustness.max_joint_velocity_rad_s", worst, "max_joint_velocity_rad_s", vt, "rad/s",
+            "free motion, every sample; " + vdet, "max_joint_speed_rad_s")
+    add_max("robustness.residual_vibration_strain", worst, "residual_vibration_strain",
+            req["residual_vibration_strain"], "1", "free motion, every sample", "residual_vibration_strain")
     if "final_error_rad" in worst:
         out.append(check_max("robustness.final_error_rad", worst["final_error_rad"]["value"],
-                             final_error_limit_rad, "rad", "joint error at the end (converged)"))
-    key = "linear_min_damping_ratio_normalised" if damping_normalised else "linear_min_damping_ratio"
-    if key in worst and req["min_damping_ratio"] is not None:
-        out.append(check_min("robustness.min_damping_ratio", worst[key]["value"], req["min_damping_ratio"], "1",
-                             "every closed-loop pole, worst sample" + (
-                                 ", divided by the sample's damping factor" if damping_normalised else "")))
-    if req["robust_tip_error_m"] is not None and "tip_error_max_m" in worst:
-        out.append(check_max("robustness.tip_error_max_m", worst["tip_error_max_m"]["value"],
-                             req["robust_tip_error_m"], "m", "worst sample"))
+                             final_error_limit_rad, "rad",
+                             f"joint error at the end (converged); {_where(worst['final_error_rad'])}"))
+    # an explicit robust_tip_error_m always applies; the derived one (= tip_error_m) unless nominal_only
+    tip_explicit = req.sources.get("robust_tip_error_m") not in ("derived", "default")
+    if "tip_error_max_m" in worst and req["robust_tip_error_m"] is not None \
+            and (tip_explicit or req.robust("tip_error_m")):
+        w = worst["tip_error_max_m"]
+        out.append(check_max("robustness.tip_error_max_m", w["value"], req["robust_tip_error_m"], "m",
+                             "free motion, every sample (requirement robust_tip_error_m, default "
+                             f"tip_error_m); {_where(w)}"))
+    if req.robust("min_damping_ratio") and "linear_min_damping_ratio" in worst and req["min_damping_ratio"] is not None:
+        w = worst["linear_min_damping_ratio"]
+        out.append(check_min("robustness.min_damping_ratio", w["value"], req["min_damping_ratio"], "1",
+                             f"every closed-loop pole of every sample (with the delay), raw; {_where(w)}",
+                             kind="linear"))
+    if req.robust("min_damping_ratio_relative") and "linear_min_damping_ratio_relative" in worst \
+            and req["min_damping_ratio_relative"] is not None:
+        w = worst["linear_min_damping_ratio_relative"]
+        out.append(check_min("robustness.min_damping_ratio_relative", w["value"],
+                             req["min_damping_ratio_relative"], "1",
+                             "min pole damping / smallest structural damping ratio of the same sample; "
+                             + _where(w), kind="linear"))
+    corners = corners or {}
+    co = corners.get("collision")
+    if co:
+        add_max("robustness.collision.max_joint_velocity_rad_s", co, "max_free_joint_velocity_rad_s", vt,
+                "rad/s", "collision at every corner, approach and recovery; " + vdet, "max_joint_speed_rad_s")
+        add_max("robustness.collision.recovery_overshoot_rad", co, "recovery_overshoot_rad",
+                req["recovery_overshoot_rad"], "rad", "collision at every corner, after the release",
+                "recovery_overshoot_rad")
+    hp = corners.get("human_push")
+    if hp:
+        add_max("robustness.human_push.max_recovery_velocity_rad_s", hp, "max_recovery_velocity_rad_s", vt,
+                "rad/s", "human push at every corner, from the turning point; " + vdet, "max_joint_speed_rad_s")
+        add_max("robustness.human_push.recovery_overshoot_rad", hp, "recovery_overshoot_rad",
+                req["recovery_overshoot_rad"], "rad", "human push at every corner, after the large push",
+                "recovery_overshoot_rad")
+        add_max("robustness.human_push.residual_vibration_strain", hp, "residual_vibration_strain",
+                req["residual_vibration_strain"], "1", "human push at every corner",
+                "residual_vibration_strain")
     return out

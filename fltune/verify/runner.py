@@ -16,15 +16,19 @@ import numpy as np
 from fltune.errors import InputError
 
 from . import evaluate as E
-from .checks import Check, all_passed, check_max, check_true
+from .checks import Check, all_passed, check_max, check_true, counts, verdict_line
 from .scenarios import SCENARIO_NAMES, Run, ScenarioSpec
 
-__all__ = ["VerifyResult", "SimTask", "execute_task", "run_verify", "VERIFY_SCHEMA"]
+__all__ = ["VerifyResult", "SimTask", "execute_task", "run_verify", "VERIFY_SCHEMA", "nominal_checks",
+           "joint_speed_limit", "CORNER_SCENARIOS"]
 
 VERIFY_SCHEMA = "fltune-verify/1"
 
 #: joint error at the end of a robustness run that counts as converged, rad
 FINAL_ERROR_LIMIT_RAD = 0.05
+
+#: scenarios run (fl-vb-psmc only) at every robustness corner, beside the short free motion
+CORNER_SCENARIOS = ("collision", "human_push")
 
 
 @dataclass
@@ -56,6 +60,11 @@ class VerifyResult:
     params_meta: dict = field(default_factory=dict)
     report_files: list = field(default_factory=list)
 
+    @property
+    def verdict(self) -> str:
+        """``verify: PASSED|FAILED (... independent checks ...; ... design constraints re-checked, ...)``."""
+        return verdict_line(self.checks, self.passed)
+
     def to_dict(self) -> dict[str, Any]:
         from fltune import __version__
         return {
@@ -63,6 +72,8 @@ class VerifyResult:
             "fltune_version": __version__,
             **self.params_meta,
             "passed": bool(self.passed),
+            "verdict": self.verdict,
+            "counts": counts(self.checks),
             "checks": [c.to_dict() for c in self.checks],
             "scenarios": self.scenarios,
             "linear": self.linear,
@@ -139,11 +150,14 @@ def execute_task(task: SimTask) -> dict[str, Any]:
         la = loop_analysis(model, task.params, delay=bool(task.perturbation and
                                                            task.perturbation.get("delay_samples")),
                            margins=False)
+        from .robustness import structural_damping_floor
+        zs = structural_damping_floor(model.robot)
         m.update({"linear_stable": la["stable"], "linear_spectral_radius": la["spectral_radius"],
                   "linear_min_damping_ratio": la["min_damping_ratio"],
-                  # relative to this sample's structural damping scale (the derived requirement scales)
-                  "linear_min_damping_ratio_normalised": la["min_damping_ratio"] /
-                  float((task.perturbation or {}).get("damping_factor", 1.0)),
+                  # the figure judged by min_damping_ratio_relative: pole damping over this plant's own
+                  # smallest structural damping (the limit stays the requirement's number)
+                  "linear_min_damping_ratio_relative": la["min_damping_ratio"] / zs if zs > 0 else math.nan,
+                  "structural_damping_ratio_min": zs,
                   "linear_first_mode_damping_ratio": la["first_mode_damping_ratio"]})
     lo, hi = model.robot.joint.range_rad
     th = np.asarray(res.theta, dtype=float)
@@ -226,7 +240,7 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
     from .linear_checks import linear_checks, payload_masses
     from .paper import paper_comparison
     from .requirements import resolve_requirements
-    from .robustness import aggregate, corner_perturbations, robustness_checks, sample_perturbation
+    from .robustness import CORNER_WORST, aggregate, corner_perturbations, robustness_checks, sample_perturbation
     from . import scenarios as S
 
     names = list(SCENARIO_NAMES) if scenarios is None else list(dict.fromkeys(scenarios))
@@ -242,7 +256,7 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
     model, cp = _base(params)
     robot = model.robot
     V = float(cp.velocity_limit_rad_s)
-    req = resolve_requirements(robot, model, velocity_limit_rad_s=V, overrides=requirements)
+    req = resolve_requirements(robot, model, overrides=requirements)
     warnings = list(req.warnings) + [f"design: {w}" for w in params.get("warnings", [])]
     from .requirements import REQUIREMENT_KEYS
 
@@ -253,30 +267,37 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
     band = 0.5 * value_or_default("recovery_overshoot_rad", math.radians(1.0))
     ts = float(time_scale)
 
+    # scenarios: fixed before anything runs; the collision and push specs also serve the corners
     specs: dict[str, ScenarioSpec] = {}
+    robust = "robustness" in names
     if "free_motion" in names:
         specs["free_motion"] = S.free_motion_spec(robot, params, hold_s=2.5 * ts, settle_s=1.5 * ts)
-    if "collision" in names:
+    if "collision" in names or robust:
         F_c = min(value_or_default("collision_torque_limit_nm", 2.0), float(cp.torque_limit_nm))
         v_hi = req["collision_high_velocity_rad_s"]
         specs["collision"] = S.collision_spec(robot, params, torque_limit_nm=F_c,
                                               high_velocity_rad_s=float(v_hi) if v_hi is not None else V * 5 / 3,
                                               contact_s=3.0 * ts, recovery_s=3.5 * ts)
-    if "human_push" in names:
+    if "human_push" in names or robust:
         specs["human_push"] = S.human_push_spec(robot, params, model.rigid.inertia_kg_m2, seed=seed,
                                                 recovery_s=5.0 * ts, settle_s=1.5 * ts)
     tasks: list[SimTask] = []
     for nm, spec in specs.items():
-        for run in spec.runs:
-            tasks.append(SimTask(nm, run, spec, params, None, True, tip_band, band))
+        if nm in names:
+            for run in spec.runs:
+                tasks.append(SimTask(nm, run, spec, params, None, True, tip_band, band))
     perts: list[dict] = []
-    if "robustness" in names:
+    if robust:
         rspec = S.robustness_motion_spec(robot, params, hold_s=2.0 * ts, settle_s=1.2 * ts)
-        specs["robustness"] = rspec
-        perts = corner_perturbations(robot) + [sample_perturbation(robot, seed, i)
-                                               for i in range(int(monte_carlo))]
+        corners = corner_perturbations(robot)
+        perts = corners + [sample_perturbation(robot, seed, i) for i in range(int(monte_carlo))]
         for pt in perts:
             tasks.append(SimTask("robustness", rspec.runs[0], rspec, params, pt, False, tip_band, band))
+        for pt in corners:        # the requirements of collision and push, judged at every corner
+            for nm in CORNER_SCENARIOS:
+                tasks.append(SimTask(nm, specs[nm].runs[0], specs[nm], params, pt, False, tip_band, band))
+        specs = {k: v for k, v in specs.items() if k in names}
+        specs["robustness"] = rspec
 
     n_lin = 1 if linear else 0
     if progress:
@@ -292,16 +313,23 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
         if progress:
             progress(1, "linear")
 
+    import time
+    t0 = time.perf_counter()
     results = _run_tasks(tasks, int(jobs), progress)
+    wall_s = time.perf_counter() - t0
 
     scen_out: dict[str, dict] = {}
     series: dict = {}
     samples: list[dict] = []
+    corner_runs: dict[str, list] = {nm: [] for nm in CORNER_SCENARIOS}
     for r in results:
         if r.get("warning") and r["warning"] not in warnings:
             warnings.append(r["warning"])
         if r["scenario"] == "robustness":
             samples.append({"perturbation": r["perturbation"], "metrics": r["metrics"]})
+            continue
+        if r["perturbation"] is not None:
+            corner_runs[r["scenario"]].append({"perturbation": r["perturbation"], "metrics": r["metrics"]})
             continue
         scen_out.setdefault(r["scenario"], {})[r["key"]] = r["metrics"]
         ex = r["metrics"].get("joint_range_exceeded_rad", 0.0)
@@ -310,8 +338,51 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
                             f"{math.degrees(ex):.1f} deg (the simulator has no end stops; a real arm would hit them)")
         series[(r["scenario"], r["key"])] = r.get("series", {})
 
-    vtol = req["velocity_tolerance"]
-    vlim = V * (1.0 + vtol) if vtol is not None else math.inf
+    checks += nominal_checks(scen_out, req)
+    if robust:
+        worst = aggregate(samples)
+        corner_worst = {nm: aggregate(runs, CORNER_WORST[nm]) for nm, runs in corner_runs.items() if runs}
+        scen_out["robustness"] = {"n_samples": len(samples), "monte_carlo": int(monte_carlo), "seed": int(seed),
+                                  "worst": worst, "samples": samples,
+                                  "n_corners": len(corners),
+                                  "corners": {nm: {"worst": corner_worst[nm], "runs": corner_runs[nm]}
+                                              for nm in corner_worst},
+                                  "wall_time_s": float(wall_s)}
+        checks += robustness_checks(worst, req, FINAL_ERROR_LIMIT_RAD, corner_worst)
+
+    predicted = (params.get("checks") or {}).get("joint_speed_peak_ratio_rigid")
+    comparison = paper_comparison(scen_out, req, V, predicted_speed_ratio=predicted)
+    definitions = {nm: {"duration_s": float(sp.scenario.duration_s),
+                        "controllers": {r.controller if r.key == r.controller else r.key: dict(r.overrides)
+                                        for r in sp.runs},
+                        **_plain_meta(sp.meta)} for nm, sp in specs.items()}
+    if robust:
+        definitions["robustness"]["corner_scenarios"] = list(CORNER_SCENARIOS)
+    settings = {"scenarios": names, "monte_carlo": int(monte_carlo), "jobs": int(jobs), "seed": int(seed),
+                "time_scale": ts}
+    params_meta = {"params_input_hash": params.get("input_hash"), "name": params.get("name")}
+    result = VerifyResult(all_passed(checks), checks, scen_out, lin_info, comparison, req, definitions,
+                          settings, warnings, series, params_meta)
+    if report_dir is not None:
+        from .report import write_report
+        result.report_files = write_report(result, report_dir)
+    return result
+
+
+def joint_speed_limit(req) -> float:
+    """The checked joint-speed limit ``max_joint_speed_rad_s (1 + velocity_tolerance)``, rad/s (inf: none).
+
+    From the requirements alone (the robot file's V by default), never from the V of the set judged.
+    """
+    v, tol = req["max_joint_speed_rad_s"], req["velocity_tolerance"]
+    return float(v) * (1.0 + float(tol)) if v is not None and tol is not None else math.inf
+
+
+def nominal_checks(scen_out: dict, req) -> list[Check]:
+    """Checks of the nominal scenarios (``fl-vb-psmc`` only); every limit from ``req``."""
+    checks: list[Check] = []
+    vlim = joint_speed_limit(req)
+    vdet = f"max_joint_speed_rad_s = {req['max_joint_speed_rad_s']} rad/s x (1 + velocity_tolerance)"
     fl = "fl-vb-psmc"
 
     def add_max(name, value, key_or_limit, unit, detail):
@@ -322,16 +393,17 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
         m = scen_out["free_motion"][fl]
         add_max(f"free_motion.{fl}.tip_error_max_m", m["tip_error_max_m"], "tip_error_m", "m",
                 "max tip distance from the commanded ray after settling, every hold")
-        add_max(f"free_motion.{fl}.max_joint_velocity_rad_s", m["max_joint_velocity_rad_s"], vlim, "rad/s",
-                f"V = {V:g} rad/s (1 + velocity_tolerance)")
+        add_max(f"free_motion.{fl}.max_joint_velocity_rad_s", m["max_joint_velocity_rad_s"], vlim, "rad/s", vdet)
         add_max(f"free_motion.{fl}.residual_vibration_strain", m["residual_vibration_strain"],
                 "residual_vibration_strain", "1", "strain half peak-to-peak after settling (detrended)")
-        checks.append(check_true(f"free_motion.{fl}.finite", m["finite"], "simulation stayed finite"))
+        checks.append(check_true(f"free_motion.{fl}.finite", m["finite"], "simulation stayed finite",
+                                 kind="restated"))
     if "collision" in scen_out:
         m = scen_out["collision"][fl]
         add_max(f"collision.{fl}.max_joint_velocity_rad_s", m["max_free_joint_velocity_rad_s"], vlim, "rad/s",
                 "approach (before the first contact) and recovery (from the release); the impact "
-                f"transient in contact ({m['max_joint_velocity_rad_s']:.3g} rad/s over the whole run) is reported, not checked")
+                f"transient in contact ({m['max_joint_velocity_rad_s']:.3g} rad/s over the whole run) is "
+                f"reported, not checked; {vdet}")
         add_max(f"collision.{fl}.recovery_overshoot_rad", m["recovery_overshoot_rad"], "recovery_overshoot_rad",
                 "rad", "past the final angle after the release")
         add_max(f"collision.{fl}.peak_contact_force_n", m["peak_contact_force_n"], "max_contact_force_n", "N",
@@ -341,28 +413,7 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
         add_max(f"human_push.{fl}.recovery_overshoot_rad", m["recovery_overshoot_rad"], "recovery_overshoot_rad",
                 "rad", "after the large push")
         add_max(f"human_push.{fl}.max_recovery_velocity_rad_s", m["max_recovery_velocity_rad_s"], vlim, "rad/s",
-                "from the turning point after the large push")
+                "from the turning point after the large push; " + vdet)
         add_max(f"human_push.{fl}.residual_vibration_strain", m["residual_vibration_strain"],
                 "residual_vibration_strain", "1", "after the large and the cyclic push (detrended)")
-    if "robustness" in names:
-        worst = aggregate(samples)
-        scen_out["robustness"] = {"n_samples": len(samples), "monte_carlo": int(monte_carlo), "seed": int(seed),
-                                  "worst": worst, "samples": samples}
-        checks += robustness_checks(worst, req, V, FINAL_ERROR_LIMIT_RAD,
-                                    damping_normalised=req.sources["min_damping_ratio"] == "derived")
-
-    predicted = (params.get("checks") or {}).get("joint_speed_peak_ratio_rigid")
-    comparison = paper_comparison(scen_out, req, V, predicted_speed_ratio=predicted)
-    definitions = {nm: {"duration_s": float(sp.scenario.duration_s),
-                        "controllers": {r.controller if r.key == r.controller else r.key: dict(r.overrides)
-                                        for r in sp.runs},
-                        **_plain_meta(sp.meta)} for nm, sp in specs.items()}
-    settings = {"scenarios": names, "monte_carlo": int(monte_carlo), "jobs": int(jobs), "seed": int(seed),
-                "time_scale": ts}
-    params_meta = {"params_input_hash": params.get("input_hash"), "name": params.get("name")}
-    result = VerifyResult(all_passed(checks), checks, scen_out, lin_info, comparison, req, definitions,
-                          settings, warnings, series, params_meta)
-    if report_dir is not None:
-        from .report import write_report
-        result.report_files = write_report(result, report_dir)
-    return result
+    return checks
