@@ -136,7 +136,8 @@ def test_exit_codes_follow_requirements(params_file):
     r = _run(base + ["--require", "tip_error_m=0.01"])
     d = json.loads(r.stdout)
     assert r.exit_code == 0, [c for c in d["checks"] if not c["passed"]]
-    assert d["requirements"]["tip_error_m"] == {"value": 0.01, "source": "--require", "unit": "m"}
+    assert d["requirements"]["tip_error_m"] == {"value": 0.01, "source": "--require", "unit": "m",
+                                                "nominal_only": False}
     r = _run(base + ["--require", "tip_error_m=1e-9"])
     assert r.exit_code == 1
     failed = [c["name"] for c in json.loads(r.stdout)["checks"] if not c["passed"]]

@@ -174,16 +174,29 @@ td.l,th.l{text-align:left}.pass{color:#070;font-weight:bold}.fail{color:#b00;fon
 </style></head><body>
 <h1>fltune verify: {{ name }}</h1>
 <p>Verdict: {% if passed %}<span class="pass">PASSED</span>{% else %}<span class="fail">FAILED</span>{% endif %}
-({{ n_pass }}/{{ n_checks }} checks). fltune {{ version }}, parameter set {{ params_hash }}.
+({{ n_pass }}/{{ n_checks }} checks). <b>{{ verdict }}</b>. fltune {{ version }}, parameter set {{ params_hash }}.
 Settings: scenarios {{ settings.scenarios|join(', ') }}; Monte Carlo {{ settings.monte_carlo }}; seed {{ settings.seed }}.</p>
 {% if warnings %}<h2>Warnings</h2><ul>{% for w in warnings %}<li>{{ w }}</li>{% endfor %}</ul>{% endif %}
 
 <h2>Checks</h2>
+<p>Grouped by kind (docs/verify.md, "Check kinds"). Only the first three groups are independent
+evidence; the last re-evaluates design's own constraints on the same model (it still fails a
+hand-edited set).</p>
+{% for g in check_groups %}<h3>{{ g.title }}: {{ g.n_pass }}/{{ g.checks|length }} pass</h3>
 <table><tr><th class="l">check</th><th>value</th><th></th><th>limit</th><th>unit</th><th>result</th><th class="l">detail</th></tr>
-{% for c in checks %}<tr><td class="l">{{ c.name }}</td><td>{{ fmt(c.value) }}</td><td>{{ c.comparison }}</td>
+{% for c in g.checks %}<tr><td class="l">{{ c.name }}</td><td>{{ fmt(c.value) }}</td><td>{{ c.comparison }}</td>
 <td>{{ fmt(c.limit) }}</td><td>{{ c.unit }}</td>
 <td>{% if c.passed %}<span class="pass">pass</span>{% else %}<span class="fail">FAIL</span>{% endif %}</td>
-<td class="l">{{ c.detail }}</td></tr>{% endfor %}</table>
+<td class="l">{{ c.detail }}</td></tr>{% endfor %}</table>{% endfor %}
+
+{% if robust_reqs %}<h2>Requirements over the uncertainty</h2>
+<p>Each requirement below applies at every robustness corner (nominal, then each uncertain quantity at
+each end of its range, one at a time) and every Monte Carlo sample, unless the robot file marks it
+<code>nominal_only: true</code>.</p>
+<table><tr><th class="l">requirement</th><th>limit</th><th class="l">check</th><th>worst</th><th>result</th><th class="l">where / note</th></tr>
+{% for r in robust_reqs %}<tr><td class="l">{{ r.key }}</td><td>{{ r.limit }}</td><td class="l">{{ r.check }}</td><td>{{ r.value }}</td>
+<td>{% if r.passed is none %}<span class="na">{{ r.status }}</span>{% elif r.passed %}<span class="pass">holds</span>{% else %}<span class="fail">FAILED</span>{% endif %}</td>
+<td class="l">{{ r.note }}</td></tr>{% endfor %}</table>{% endif %}
 
 <h2>Paper comparison</h2>
 <p>Each qualitative claim of the paper (Sec. V, Figs. 4-7) evaluated on this simulation with a fixed
@@ -212,8 +225,9 @@ Circle criterion (design): {{ circle }}</p>{% endif %}
 {% for name, uri in images %}<h3>{{ name }}</h3><img alt="{{ name }}" src="{{ uri }}">{% endfor %}
 
 <h2>Requirements used</h2>
-<table><tr><th class="l">key</th><th>value</th><th>unit</th><th class="l">source</th></tr>
-{% for k, v in requirements.items() %}<tr><td class="l">{{ k }}</td><td>{{ fmt(v.value) }}</td><td>{{ v.unit }}</td><td class="l">{{ v.source }}</td></tr>{% endfor %}</table>
+<table><tr><th class="l">key</th><th>value</th><th>unit</th><th class="l">source</th><th class="l">scope</th></tr>
+{% for k, v in requirements.items() %}<tr><td class="l">{{ k }}</td><td>{{ fmt(v.value) }}</td><td>{{ v.unit }}</td><td class="l">{{ v.source }}</td>
+<td class="l">{% if v.nominal_only is not defined %}nominal{% elif v.nominal_only %}<b>nominal only</b> (robot file): not checked over the uncertainty{% else %}nominal and every corner/sample{% endif %}</td></tr>{% endfor %}</table>
 </body></html>
 """
 
@@ -261,6 +275,8 @@ def render_html(result, images: dict[str, bytes]) -> str:
             else:
                 rows.append((k, (_fmt(v), "")))
         robust = {"n_samples": rb["n_samples"], "rows": rows}
+    check_groups = check_groups_of(result.checks)
+    robust_reqs = robust_requirement_rows(result) if rb else []
     uris = [(n, "data:image/png;base64," + base64.b64encode(b).decode("ascii")) for n, b in images.items()]
     env = jinja2.Environment(autoescape=True, undefined=jinja2.StrictUndefined)
     tpl = env.from_string(_TEMPLATE)
@@ -270,7 +286,63 @@ def render_html(result, images: dict[str, bytes]) -> str:
                       settings=result.settings, warnings=result.warnings, checks=result.checks, fmt=_fmt,
                       comparison=result.paper_comparison, tables=tables, linear_header=linear_header,
                       linear_rows=linear_rows, small_gain=lin.get("small_gain", {}), circle=circle_txt,
-                      robust=robust, images=uris, requirements=result.requirements.to_dict())
+                      robust=robust, images=uris, requirements=result.requirements.to_dict(),
+                      verdict=result.verdict, check_groups=check_groups, robust_reqs=robust_reqs)
+
+
+_KIND_TITLES = {"simulation": "Simulation (independent)", "linear": "Linear, independent route",
+                "certificate": "Certificates (independent)",
+                "restated": "Design constraints re-checked (restated, not independent)"}
+
+
+def check_groups_of(checks) -> list[dict]:
+    """Checks grouped by kind, in the order of :data:`fltune.verify.checks.KINDS` (empty groups left out)."""
+    from .checks import KINDS
+    out = []
+    for k in KINDS:
+        sel = [c for c in checks if c.kind == k]
+        if sel:
+            out.append({"kind": k, "title": _KIND_TITLES[k], "checks": sel,
+                        "n_pass": sum(1 for c in sel if c.passed)})
+    return out
+
+
+#: robust requirement -> the robustness checks that judge it over the uncertainty
+ROBUST_REQUIREMENT_CHECKS = {
+    "tip_error_m": ("robustness.tip_error_max_m",),
+    "max_joint_speed_rad_s": ("robustness.max_joint_velocity_rad_s", "robustness.collision.max_joint_velocity_rad_s",
+                              "robustness.human_push.max_recovery_velocity_rad_s"),
+    "residual_vibration_strain": ("robustness.residual_vibration_strain",
+                                  "robustness.human_push.residual_vibration_strain"),
+    "min_damping_ratio": ("robustness.min_damping_ratio",),
+    "min_damping_ratio_relative": ("robustness.min_damping_ratio_relative",),
+    "recovery_overshoot_rad": ("robustness.collision.recovery_overshoot_rad",
+                               "robustness.human_push.recovery_overshoot_rad"),
+}
+
+
+def robust_requirement_rows(result) -> list[dict]:
+    """One line per (robust requirement, check): limit, worst value, where, pass/fail, or why not checked."""
+    req = result.requirements
+    by_name = {c.name: c for c in result.checks}
+    rows = []
+    for key, names in ROBUST_REQUIREMENT_CHECKS.items():
+        limit_key = "robust_tip_error_m" if key == "tip_error_m" else key
+        for nm in names:
+            c = by_name.get(nm)
+            if c is not None:
+                rows.append({"key": key, "limit": _fmt(c.limit), "check": nm, "value": _fmt(c.value),
+                             "passed": c.passed, "status": "", "note": c.detail})
+                continue
+            if key in req.nominal_only or (key == "max_joint_speed_rad_s" and "velocity_tolerance" in req.nominal_only):
+                status, note = "nominal only", "marked nominal_only: true in the robot file: checked at the nominal point only"
+            elif req[limit_key] is None:
+                status, note = "not checked", "requirement disabled or not applicable (e.g. V = inf)"
+            else:
+                status, note = "not run", "the scenario did not run at the corners"
+            rows.append({"key": key, "limit": _fmt(req[limit_key]), "check": nm, "value": "—", "passed": None,
+                         "status": status, "note": note})
+    return rows
 
 
 def write_report(result, report_dir) -> list[Path]:

@@ -313,10 +313,7 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
         if progress:
             progress(1, "linear")
 
-    import time
-    t0 = time.perf_counter()
     results = _run_tasks(tasks, int(jobs), progress)
-    wall_s = time.perf_counter() - t0
 
     scen_out: dict[str, dict] = {}
     series: dict = {}
@@ -346,8 +343,7 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
                                   "worst": worst, "samples": samples,
                                   "n_corners": len(corners),
                                   "corners": {nm: {"worst": corner_worst[nm], "runs": corner_runs[nm]}
-                                              for nm in corner_worst},
-                                  "wall_time_s": float(wall_s)}
+                                              for nm in corner_worst}}
         checks += robustness_checks(worst, req, FINAL_ERROR_LIMIT_RAD, corner_worst)
 
     predicted = (params.get("checks") or {}).get("joint_speed_peak_ratio_rigid")
