@@ -79,3 +79,20 @@ def test_restated_check_fails_a_hand_edited_set_and_the_cli_prints_the_verdict()
     last = r.stderr.strip().splitlines()[-1]
     assert last.startswith("verify: FAILED (") and "independent checks" in last and "re-checked, 1 fail)" in last
     assert json.loads(json.dumps(d["counts"]))["restated"]["total"] == len(RESTATED)
+
+
+def test_docs_table_lists_every_check_with_its_kind():
+    """docs/verify.md "Every check": one row per check verify produces, with the kind the JSON gives."""
+    import re
+    from pathlib import Path
+    from test_verify_sabotage import FAILING
+    from verify_sabotage_sets import CONFIGS
+    text = (Path(__file__).parents[1] / "docs" / "verify.md").read_text(encoding="utf-8")
+    section = text[text.index("## Every check"):]
+    section = section[:section.index("\n\n", section.index("|---|"))]
+    rows = dict(re.findall(r"^\| `([^`]+)` \| (\w+) \|", section, flags=re.M))
+    kinds = {}
+    for cfg in CONFIGS:
+        kinds.update({c["name"]: c["kind"] for c in verify("none", cfg)[1]["checks"]})
+    assert rows == kinds
+    assert set(rows) == set(FAILING)
