@@ -269,7 +269,7 @@ def render_html(result, images: dict[str, bytes]) -> str:
         for k, v in rb["worst"].items():
             if isinstance(v, dict):
                 p = v["sample"]
-                rows.append((k, (_fmt(v["value"]), f"{p['kind']} #{p['index']}: payload {p['payload_mass_kg']:.4g} kg, "
+                rows.append((k, (_fmt(v["value"]), f"{p.get('corner') or p['kind'] + ' #' + str(p['index'])}: payload {p['payload_mass_kg']:.4g} kg, "
                                  f"E x{p['youngs_factor']:.3f}, damping x{p['damping_factor']:.3f}, friction "
                                  f"x{p['friction_factor']:.3f}, delay {p['delay_samples']}")))
             else:

@@ -327,6 +327,11 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
             continue
         if r["perturbation"] is not None:
             corner_runs[r["scenario"]].append({"perturbation": r["perturbation"], "metrics": r["metrics"]})
+            fc = r["metrics"].get("first_contact_s")
+            if r["scenario"] == "collision" and fc is not None and not math.isfinite(fc):
+                warnings.append(f"robustness corner {r['perturbation'].get('corner')}: the collision run never "
+                                f"reached the load cell (final joint angle {r['metrics'].get('final_angle_rad', math.nan):.3f} "
+                                f"rad): its collision requirements judge no contact there")
             continue
         scen_out.setdefault(r["scenario"], {})[r["key"]] = r["metrics"]
         ex = r["metrics"].get("joint_range_exceeded_rad", 0.0)
