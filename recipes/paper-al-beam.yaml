@@ -62,3 +62,10 @@ controller:
 requirements:                  # free mapping, read by design/verify (the full list: docs/verify.md)
   tip_error_m: 0.002           # steady-state end-effector error after a step, m
   human_band_hz: 2.3           # first closed-loop mode must stay above this band, Hz
+  # Verify's other requirements keep their documented defaults (docs/verify.md), among them:
+  # max_joint_speed_rad_s: 3.0       # default: controller.velocity_limit [paper V]; every checked joint
+  #                                  # speed <= this (1 + velocity_tolerance), whatever V a params file holds
+  # min_damping_ratio_relative: 0.5  # [assumption] pole damping / the plant's own smallest structural
+  #                                  # damping, every robustness sample
+  # Requirements hold over payload.mass_range and the other tolerances by default; to check one at the
+  # nominal point only, mark it, e.g.  tip_error_m: {value: 0.002, nominal_only: true}
