@@ -46,8 +46,13 @@ import numpy as np
 
 __all__ = [
     "PlantParams", "plant_params", "PlantLayout", "build_plant", "Plant", "env_params",
-    "default_substeps", "modal_integrals", "DEFAULT_FRICTION_VELOCITY_RAD_S",
+    "default_substeps", "modal_integrals", "DEFAULT_FRICTION_VELOCITY_RAD_S", "LOAD_CELL_STATES",
 ]
+
+#: Extra plant states when obstacles exist (appended to ``x``): the load cell's low-pass output
+#: ``F_f`` (N) and its rate (N/s), the impulse ``J = int F dt`` (N s), and two per-period maxima
+#: evaluated at every RK4 sub-step (raw ``F`` and ``F_f``, N; reset at the start of each period).
+LOAD_CELL_STATES = 5
 
 #: Coulomb friction is regularised as ``F_c tanh(theta_dot / v_eps)``; v_eps default (rad/s). Raised
 #: automatically when the regularised slope F_c/v_eps would make the joint stiff for the step size.
@@ -172,24 +177,28 @@ def plant_params(model, friction_velocity_rad_s: float | None = None) -> PlantPa
     )
 
 
-def env_params(pp: PlantParams, obstacles, pushes) -> np.ndarray:
-    """Flat environment vector: per obstacle [angle, x_c, k, c, phi(x_c)], per push [x_p, phi(x_p)]."""
+def env_params(pp: PlantParams, obstacles, pushes, load_cell=(2.0 * math.pi * 30.0, 0.7)) -> np.ndarray:
+    """Flat environment vector: per obstacle [angle, x_c, k, c, phi(x_c)], per push [x_p, phi(x_p)],
+    then, when there are obstacles, the load cell's ``[omega_lc (rad/s), zeta_lc]``."""
     parts = []
     for ob in obstacles:
         parts.append(np.concatenate([[ob.angle_rad, ob.position_m, ob.stiffness, ob.damping],
                                      pp.phi(ob.position_m)]))
     for pu in pushes:
         parts.append(np.concatenate([[pu.position_m], pp.phi(pu.position_m)]))
+    if obstacles:
+        parts.append(np.array([float(load_cell[0]), float(load_cell[1])]))
     return np.concatenate(parts) if parts else np.zeros(0)
 
 
 def default_substeps(pp: PlantParams, sample_period_s: float, obstacles=(),
-                     omega_h: float = 0.2) -> int:
+                     omega_h: float = 0.2, load_cell_omega: float = 0.0) -> int:
     """RK4 sub-steps per control period so that ``omega_max * h <= omega_h``.
 
     ``omega_max`` is the highest natural frequency of the linearised plant at q = 0 with the joint free,
     with every obstacle's contact spring added (so the stiff penalty contact is resolved too), and the
-    regularised Coulomb slope ``F_c/(v_eps m_rr0)`` counted as a rate. Rounded up to the ladder
+    regularised Coulomb slope ``F_c/(v_eps m_rr0)`` and the load cell's ``load_cell_omega`` (rad/s,
+    its low-pass is integrated with the plant) counted as rates. Rounded up to the ladder
     1, 2, 3, 4, 5, 6, 8, 10, 12, 15, 20, 25, 30, 40, ... (fewer distinct compiled structures).
     """
     n = pp.n
@@ -205,7 +214,7 @@ def default_substeps(pp: PlantParams, sample_period_s: float, obstacles=(),
     lam = np.linalg.eigvals(np.linalg.solve(mass, k)).real
     w_max = math.sqrt(max(lam.max(), 0.0))
     rate = pp.f_coul / (pp.v_eps * pp.m_rr0) + pp.b_visc / pp.m_rr0 + float(np.max(pp.dmp, initial=0.0))
-    w_max = max(w_max, rate, 1e-9)
+    w_max = max(w_max, rate, float(load_cell_omega), 1e-9)
     m = max(1, int(math.ceil(sample_period_s * w_max / omega_h)))
     # round up to a short ladder so perturbed (Monte Carlo) plants share compiled fast-path functions
     ladder = (1, 2, 3, 4, 5, 6, 8, 10, 12, 15, 20, 25, 30, 40, 50, 60, 80, 100)
@@ -221,6 +230,15 @@ class Plant:
     State ``x = [theta, eta (n), theta_dot, eta_dot (n)]``. All constants are inputs:
     ``p`` (:class:`PlantLayout`), ``e`` (:func:`env_params`).
 
+    With obstacles, ``step``/``substep``/``step_call`` integrate the augmented state
+    ``xa = [x, F_f, F_f', J, Fmax, F_fmax]`` (``nxa = 2(n+1) + LOAD_CELL_STATES``): the load cell + DAQ
+    as the second-order low-pass ``F_f'' = omega_lc^2 (F - F_f) - 2 zeta_lc omega_lc F_f'`` of the total
+    contact force ``F`` and the impulse ``J' = F``, integrated by the same RK4 steps as the plant (so
+    they see the force at every sub-step, not only at the control instants), and the per-period
+    maxima of ``F`` and ``F_f`` over the period's start and every sub-step end, and (``split_onset``)
+    the force ``c * pen_rate`` just after a predicted contact onset, where the Kelvin-Voigt contact
+    force jumps (reset by each ``step``). Without obstacles ``xa = x``.
+
     Attributes (casadi.Function)
     ----------------------------
     ode(x, tau, on, side, fpush, p, e) -> xdot
@@ -228,7 +246,8 @@ class Plant:
     coord(x, e) -> per-obstacle arc coordinate ``x_c theta + w(x_c)`` minus ``x_c alpha`` (m)
     energy(x, p) -> T + V (J)
     outputs(x, p) -> [strain_true, tip_x, tip_y, tip_angle, w_L]
-    step(x, tau, on, side, fpush, p, e) -> x after one control period (``substeps`` RK4 steps)
+    total_contact(x, on, side, p, e) -> total contact force F (N)
+    step(xa, tau, on, side, fpush, p, e) -> xa after one control period (``substeps`` RK4 steps)
     substep(...) -> one RK4 step; :meth:`step_call` chains it on MX symbols (compact generated code)
     """
 
@@ -245,7 +264,9 @@ class Plant:
         qd = ca.SX.sym("qd", nq)
         x = ca.vertcat(q, qd)
         p = ca.SX.sym("p", lay.size)
-        e = ca.SX.sym("e", n_obs * (4 + n) + n_push * (1 + n))
+        n_lc = LOAD_CELL_STATES if n_obs else 0
+        self.nx, self.nxa = 2 * nq, 2 * nq + n_lc
+        e = ca.SX.sym("e", n_obs * (4 + n) + n_push * (1 + n) + (2 if n_obs else 0))
         tau = ca.SX.sym("tau")
         on = ca.SX.sym("on", n_obs)
         side = ca.SX.sym("side", n_obs)
@@ -303,10 +324,23 @@ class Plant:
         tip_y = L * ca.sin(th) + w_l * ca.cos(th)
         self.outputs = ca.Function("outputs", [x, p], [ca.vertcat(
             ca.dot(P["strain"], eta), tip_x, tip_y, ca.atan2(tip_y, tip_x), w_l)])
+        ftot = sum(forces[1:], forces[0]) if forces else ca.SX(0.0)
+        self.total_contact = ca.Function("total_contact", [x, on, side, p, e], [ftot])
+        if n_obs:
+            # load cell + DAQ low-pass and impulse, integrated with the plant (bench-models.md, Instruments)
+            o_lc = n_obs * (4 + n) + n_push * (1 + n)
+            w_lc, z_lc = e[o_lc], e[o_lc + 1]
+            lc = ca.SX.sym("lc", 3)
+            xl = ca.vertcat(x, lc)
+            xldot = ca.vertcat(xdot, lc[1], w_lc ** 2 * (ftot - lc[0]) - 2.0 * z_lc * w_lc * lc[1], ftot)
+            f = ca.Function("ode_lc", [xl, tau, on, side, fpush, p, e], [xldot])
+        else:
+            f = self.ode
         # RK4 over one control period, torque and environment held (ZOH)
         h = self.sample_period_s / self.substeps
-        xk = ca.SX.sym("xk", 2 * nq)
-        f = self.ode
+        nxl = 2 * nq + (3 if n_obs else 0)
+        xk = ca.SX.sym("xk", self.nxa)
+        xkl = xk[:nxl]
         def rk4(x0, hh, on_seg):
             k1 = f(x0, tau, on_seg, side, fpush, p, e)
             k2 = f(x0 + hh / 2 * k1, tau, on_seg, side, fpush, p, e)
@@ -315,13 +349,13 @@ class Plant:
             return x0 + hh / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
         if not self.split_onset:
-            x_next = rk4(xk, h, on)
+            x_next = rk4(xkl, h, on)
         else:
             # Contact onset inside the step: the damper makes the force jump to c*pen_rate at
             # pen = 0+, which a fixed step integrates only to first order. Split the step at the
             # linearly predicted first onset: RK4 over [0, tau*] with the obstacles about to be hit
             # still off (the "before" branch, also at the end point), then over [tau*, h] with them on.
-            eta_k, etad_k = xk[1:nq], xk[nq + 1:]
+            eta_k, etad_k = xk[1:nq], xk[nq + 1:2 * nq]
             t_split = ca.SX(h)
             conds = []
             for i in range(n_obs):
@@ -336,14 +370,34 @@ class Plant:
                 t_split = ca.if_else(cond, ca.fmin(t_split, -pen / rate_safe), t_split)
             t_split = ca.fmax(0.0, ca.fmin(t_split, h))
             on_before = ca.vertcat(*[ca.if_else(conds[i], 0.0, on[i]) for i in range(n_obs)])
-            x_next = rk4(rk4(xk, t_split, on_before), h - t_split, on)
+            x_split = rk4(xkl, t_split, on_before)
+            x_next = rk4(x_split, h - t_split, on)
+            # the force just after the onset: the Kelvin-Voigt contact jumps to c * pen_rate at pen = 0+
+            f_onset = ca.SX(0.0)
+            for i in range(n_obs):
+                o = i * (4 + n)
+                xc, c, phic = e[o + 1], e[o + 3], e[o + 4:o + 4 + n]
+                rate_s = side[i] * (xc * x_split[nq] + ca.dot(phic, x_split[nq + 1:2 * nq]))
+                f_onset = ca.fmax(f_onset, ca.if_else(conds[i], ca.fmax(0.0, c * rate_s), 0.0))
+        if n_obs:
+            # running maxima of the raw and the filtered force at this sub-step's end
+            f_end = self.total_contact(x_next[:2 * nq], on, side, p, e)
+            if self.split_onset:
+                f_end = ca.fmax(f_end, f_onset)
+            x_next = ca.vertcat(x_next, ca.fmax(xk[nxl], f_end), ca.fmax(xk[nxl + 1], x_next[2 * nq]))
+            # a period starts its maxima from the force at its first instant
+            f0 = self.total_contact(xk[:2 * nq], on, side, p, e)
+            self.period_start = ca.Function("period_start", [xk, on, side, p, e],
+                                            [ca.vertcat(xkl, f0, xk[2 * nq])])
+        else:
+            self.period_start = None
         self.substep = ca.Function("rk4", [xk, tau, on, side, fpush, p, e], [x_next])
-        xi = xk
+        xi = self.period_start(xk, on, side, p, e) if n_obs else xk
         for _ in range(self.substeps):
             xi = self.substep(xi, tau, on, side, fpush, p, e)
         self.step = ca.Function("step", [xk, tau, on, side, fpush, p, e], [xi])
         # one packed input: per-call argument conversion dominates small CasADi calls
-        sizes = [2 * nq, 1, n_obs, n_obs, n_push, lay.size, e.numel()]
+        sizes = [self.nxa, 1, n_obs, n_obs, n_push, lay.size, e.numel()]
         z = ca.SX.sym("z", sum(sizes))
         offs = [0]
         for sz in sizes:
@@ -355,6 +409,8 @@ class Plant:
 
     def step_call(self, x, tau, on, side, fpush, p, e):
         """``substeps`` calls of the RK4 step on MX arguments (one body in the generated C)."""
+        if self.period_start is not None:
+            x = self.period_start(x, on, side, p, e)
         for _ in range(self.substeps):
             x = self.substep(x, tau, on, side, fpush, p, e)
         return x

@@ -51,10 +51,11 @@ def _sample_function(prep, mirror):
     plant, plant_free = prep.plant, prep.plant_free
     n, n_obs, n_push, d = prep.pp.n, prep.n_obs, prep.n_push, prep.delay
     nx = 2 * (n + 1)
+    nxa = plant.nxa                      # plant state + load-cell states (fltune.sim.dynamics.Plant)
     T = plant.sample_period_s
     ctrl = mirror.build()
     ncs = mirror.n_state
-    nX = nx + ncs + d + 2 * n_obs
+    nX = nxa + ncs + d + 2 * n_obs
     nU = 2 + n_obs + n_push
     n_p, n_e, n_c = prep.pvec.size, prep.evec.size, mirror.param_vector().size
     nP = n_p + n_e + n_c + 2
@@ -64,10 +65,11 @@ def _sample_function(prep, mirror):
     p, e, c = P[:n_p], P[n_p:n_p + n_e], P[n_p + n_e:n_p + n_e + n_c]
     enc, squant = P[n_p + n_e + n_c], P[n_p + n_e + n_c + 1]
     x = X[:nx]
-    cs = X[nx:nx + ncs]
-    buf = X[nx + ncs:nx + ncs + d]
-    side = X[nx + ncs + d:nx + ncs + d + n_obs]
-    prev_on = X[nx + ncs + d + n_obs:]
+    xa = X[:nxa]
+    cs = X[nxa:nxa + ncs]
+    buf = X[nxa + ncs:nxa + ncs + d]
+    side = X[nxa + ncs + d:nxa + ncs + d + n_obs]
+    prev_on = X[nxa + ncs + d + n_obs:]
     thd = U[0]
     on = U[1:1 + n_obs]
     fpush = U[1 + n_obs:1 + n_obs + n_push]
@@ -105,7 +107,7 @@ def _sample_function(prep, mirror):
     rest_new = ca.vertcat(cs_new, buf_new, side, on)
     Y = ca.vertcat(x, theta_m, strain_m, plant.outputs(x, p), tau_cmd, tau_app, fc,
                    plant.energy(x, p), near, sig)
-    pre = ca.Function("fltune_pre", [X, U, P], [x, tau_app, side, rest_new, Y, near])
+    pre = ca.Function("fltune_pre", [X, U, P], [xa, tau_app, side, rest_new, Y, near])
     Xm, Um, Pm = ca.MX.sym("X", nX), ca.MX.sym("U", nU), ca.MX.sym("P", nP)
     xm, taum, sidem, restm, Ym, nearm = pre(Xm, Um, Pm)
     onm, fpm = Um[1:1 + n_obs], Um[1 + n_obs:1 + n_obs + n_push]
@@ -115,6 +117,8 @@ def _sample_function(prep, mirror):
                            plant_free.step_call(xm, taum, onm, sidem, fpm, pm, em), True)
     else:
         x_new = plant_free.step_call(xm, taum, onm, sidem, fpm, pm, em)
+    if n_obs:   # load cell: F_f and J at t_k, the period's sub-step maxima of F and F_f (after the step)
+        Ym = ca.vertcat(Ym, xm[nx], xm[nx + 2], x_new[nx + 3], x_new[nx + 4])
     return ca.Function("fltune_sample", [Xm, Um, Pm], [ca.vertcat(x_new, restm), Ym])
 
 
@@ -189,7 +193,7 @@ def simulate_fast(model, controller, scenario, mirror, *, substeps=None,
     thd = np.array([mirror.compensate(float(v)) for v in s.theta_d])
     U = np.vstack([thd[None, :], s.obstacle_active.T, s.push_force.T, s.strain_noise[None, :]])
     P = np.concatenate([prep.pvec, prep.evec, mirror.param_vector(), [prep.enc_res, prep.strain_quantum]])
-    X = np.concatenate([prep.x0, mirror.initial_state(theta0_m), np.zeros(prep.delay),
+    X = np.concatenate([prep.x0a, mirror.initial_state(theta0_m), np.zeros(prep.delay),
                         np.ones(prep.n_obs), np.zeros(prep.n_obs)])
     n_chunks = -(-N1 // CHUNK)
     # zero-copy evaluation through a FunctionBuffer; CasADi matrices are column-major, so a
@@ -214,7 +218,11 @@ def simulate_fast(model, controller, scenario, mirror, *, substeps=None,
         Yall[i * CHUNK:(i + 1) * CHUNK] = Yb
         Xb[:] = Xout[-1]
     Y = Yall[:N1]
-    if not np.all(np.isfinite(Y[:, :-len(mirror.signal_names)])):
+    n_lc = 4 if prep.n_obs else 0
+    lc = Y[:, Y.shape[1] - n_lc:] if n_lc else None
+    Y = Y[:, :Y.shape[1] - n_lc]
+    if not np.all(np.isfinite(Y[:, :-len(mirror.signal_names)])) or (
+            lc is not None and not np.all(np.isfinite(lc))):
         return simulate_reference(model, controller, scenario, substeps=substeps,
                                   friction_velocity_rad_s=friction_velocity_rad_s)
     nx, no = 2 * (n + 1), prep.n_obs
@@ -233,4 +241,4 @@ def simulate_fast(model, controller, scenario, mirror, *, substeps=None,
     signals["fault_now"] = np.zeros(N1)
     signals["fine_step"] = fine.copy()
     return _result(s, Xs, theta_m, strain_m, outs, tau_cmd, tau_app, fc, energy, signals, "fast",
-                   prep, n)
+                   prep, n, lc)

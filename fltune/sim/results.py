@@ -28,6 +28,14 @@ class SimResult:
     signals : every signal the controller exposes, as arrays; energy : plant total energy (J);
     method : "fast" | "reference"; substeps, substeps_free : RK4 steps per control period
     near an active obstacle / otherwise (``signals['fine_step']`` marks the periods that used the former).
+
+    Contact force as a load cell measures it (integrated with the plant at every RK4 sub-step, never
+    only at the control instants; all zero without obstacles):
+    contact_force_filtered : the total contact force through the load cell + DAQ low-pass
+    (``Scenario.sensors.load_cell_bandwidth_hz``, ``load_cell_damping_ratio``) at ``t_k``, N;
+    contact_impulse : ``int_0^t_k F dt`` of the total contact force, N s;
+    contact_force_substep_max : max of the raw total force over ``[t_k, t_k+1]`` (its start and every
+    sub-step end), N; contact_force_filtered_substep_max : the same for the filtered force, N.
     """
     t: np.ndarray
     theta: np.ndarray
@@ -54,6 +62,10 @@ class SimResult:
     substeps: int = 1            # RK4 steps per period near contact
     substeps_free: int = 1       # RK4 steps per period in free motion
     eta_dot: np.ndarray | None = None
+    contact_force_filtered: np.ndarray | None = None
+    contact_impulse: np.ndarray | None = None
+    contact_force_substep_max: np.ndarray | None = None
+    contact_force_filtered_substep_max: np.ndarray | None = None
 
     @property
     def sample_period_s(self) -> float:

@@ -76,12 +76,19 @@ class SensorOptions:
 
     Measured strain = quantise(strain_true + strain_bias + N(0, strain_noise_std)), quantised to
     ``strain_quantum`` (0: none); noise from ``numpy.random.default_rng(seed)``.
+
+    The load cell and its DAQ (what a bench records of the contact force) are a second-order low-pass
+    with natural frequency ``2 pi load_cell_bandwidth_hz`` and damping ``load_cell_damping_ratio``
+    (bench-models.md, "Instruments": DAQ chains filter at 10-100 Hz, zeta ~ 0.7), integrated with the
+    plant at every sub-step (``SimResult.contact_force_filtered``).
     """
     quantise_encoder: bool = True
     strain_noise_std: float = 0.0
     strain_bias: float = 0.0
     strain_quantum: float = 0.0
     seed: int = 0
+    load_cell_bandwidth_hz: float = 30.0
+    load_cell_damping_ratio: float = 0.7
 
 
 @dataclass(frozen=True)
@@ -137,6 +144,11 @@ def _validate(scenario: Scenario, link_length_m: float) -> None:
     s = scenario.sensors
     if s.strain_noise_std < 0 or s.strain_quantum < 0:
         raise InputError("strain_noise_std and strain_quantum must be >= 0", field="sensors", source=src)
+    for name in ("load_cell_bandwidth_hz", "load_cell_damping_ratio"):
+        v = getattr(s, name)
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise InputError(f"must be a finite positive number, got {v!r}", field=f"sensors.{name}",
+                             source=src)
 
 
 def _sample_reference(reference, t: np.ndarray) -> np.ndarray:

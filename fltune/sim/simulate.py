@@ -73,6 +73,7 @@ class Prepared:
     plant_free: object
     n_obs: int
     n_push: int
+    x0a: np.ndarray | None = None     # x0 with the load-cell states (zero) appended; see Plant
 
 
 def initial_state(pp, scenario: Scenario) -> np.ndarray:
@@ -123,9 +124,12 @@ def prepare(model, controller, scenario: Scenario, *, substeps=None,
     fs = controller_sample_rate(controller, model)
     T = 1.0 / fs
     pp = plant_params(model, friction_velocity_rad_s)
+    lc = (2.0 * math.pi * float(scenario.sensors.load_cell_bandwidth_hz),
+          float(scenario.sensors.load_cell_damping_ratio))
+    w_lc = lc[0] if scenario.obstacles else 0.0      # the load-cell filter is integrated with the plant
     if substeps is None:
-        substeps_free = default_substeps(pp, T, (), omega_h=FREE_OMEGA_H)
-        substeps = max(substeps_free, default_substeps(pp, T, scenario.obstacles))
+        substeps_free = default_substeps(pp, T, (), omega_h=FREE_OMEGA_H, load_cell_omega=w_lc)
+        substeps = max(substeps_free, default_substeps(pp, T, scenario.obstacles, load_cell_omega=w_lc))
     elif np.ndim(substeps) == 0:
         substeps_free = substeps = int(substeps)
     else:
@@ -144,12 +148,14 @@ def prepare(model, controller, scenario: Scenario, *, substeps=None,
                         split_onset=True)
     plant_free = build_plant(pp.n, len(scenario.obstacles), len(scenario.pushes), T, substeps_free)
     res = pp.encoder_resolution_rad if scenario.sensors.quantise_encoder else None
-    return Prepared(pp=pp, pvec=pp.vector(), evec=env_params(pp, scenario.obstacles, scenario.pushes),
+    return Prepared(pp=pp, pvec=pp.vector(), evec=env_params(pp, scenario.obstacles, scenario.pushes, lc),
                     sampled=sampled, plant=plant, x0=initial_state(pp, scenario),
                     enc_res=float(res or 0.0), strain_quantum=float(scenario.sensors.strain_quantum),
                     delay=int(scenario.delay_samples), substeps=int(substeps),
                     substeps_free=int(substeps_free), plant_free=plant_free,
-                    n_obs=len(scenario.obstacles), n_push=len(scenario.pushes))
+                    n_obs=len(scenario.obstacles), n_push=len(scenario.pushes),
+                    x0a=np.concatenate([initial_state(pp, scenario),
+                                        np.zeros(plant.nxa - plant.nx)]))
 
 
 def post_outputs(plant, X, active, sides, p, e):
@@ -191,7 +197,9 @@ def simulate_reference(model, controller, scenario: Scenario, *, substeps: int |
     buf = [0.0] * prep.delay
     peak = pp.tau_peak
     geo = [(ob.position_m, ob.angle_rad, pp.phi(ob.position_m)) for ob in scenario.obstacles]
-    x = prep.x0.copy()
+    x = prep.x0a.copy()
+    nx = 2 * (n + 1)
+    lc = np.zeros((N1, 4))        # F_f, J at t_k; per-period sub-step maxima of F and F_f
     controller.reset(float(quantise(x[0], prep.enc_res)))
     p, e = prep.pvec, prep.evec
     off = plant.packed_offsets
@@ -202,7 +210,7 @@ def simulate_reference(model, controller, scenario: Scenario, *, substeps: int |
     T = s.sample_period_s
     fine = np.zeros(N1, dtype=bool)
     for k in range(N1):
-        X[k] = x
+        X[k] = x[:nx]
         theta_m[k] = quantise(x[0], prep.enc_res)
         strain_m[k] = quantise(_dot(pp.strain, x[1:n + 1]) + s.strain_noise[k], prep.strain_quantum)
         on = s.obstacle_active[k]
@@ -226,19 +234,23 @@ def simulate_reference(model, controller, scenario: Scenario, *, substeps: int |
         z[off[2]:off[3]] = on
         z[off[3]:off[4]] = side
         z[off[4]:off[5]] = s.push_force[k]
-        fine[k] = prep.n_obs > 0 and near_contact(x, n, on, side, geo, T)
-        x = np.asarray((step_packed if fine[k] else step_free)(z)).reshape(-1)
+        fine[k] = prep.n_obs > 0 and near_contact(x[:nx], n, on, side, geo, T)
+        x_new = np.asarray((step_packed if fine[k] else step_free)(z)).reshape(-1)
+        if prep.n_obs:
+            lc[k] = (x[nx], x[nx + 2], x_new[nx + 3], x_new[nx + 4])
+        x = x_new
     outs, fc, energy = post_outputs(plant, X, s.obstacle_active, sides, p, e)
     signals = _sig_arrays(sig_rows, N1)
     signals["fine_step"] = fine.astype(float)
     return _result(s, X, theta_m, strain_m, outs, tau_cmd, tau_app, fc, energy, signals,
-                   "reference", prep, n)
+                   "reference", prep, n, lc)
 
 
 def _result(s, X, theta_m, strain_m, outs, tau_cmd, tau_app, fc, energy, signals, method,
-            prep, n) -> SimResult:
+            prep, n, lc=None) -> SimResult:
     N1 = s.t.size
     nan = np.full(N1, np.nan)
+    lc = np.zeros((N1, 4)) if lc is None else np.asarray(lc, dtype=float)
     return SimResult(
         t=s.t, theta=X[:, 0].copy(), theta_dot=X[:, n + 1].copy(), eta=X[:, 1:n + 1].copy(),
         eta_dot=X[:, n + 2:].copy(), theta_meas=theta_m, strain=strain_m,
@@ -248,7 +260,9 @@ def _result(s, X, theta_m, strain_m, outs, tau_cmd, tau_app, fc, energy, signals
         contact_forces=fc, external_force=s.push_force.sum(axis=1),
         proxy_angle=signals.get("proxy_angle", nan), v_c=signals.get("v_c", nan),
         energy=energy, signals=signals, method=method, substeps=prep.substeps,
-        substeps_free=prep.substeps_free)
+        substeps_free=prep.substeps_free,
+        contact_force_filtered=lc[:, 0].copy(), contact_impulse=lc[:, 1].copy(),
+        contact_force_substep_max=lc[:, 2].copy(), contact_force_filtered_substep_max=lc[:, 3].copy())
 
 
 def simulate(model, controller, scenario: Scenario, *, method: str = "auto",
