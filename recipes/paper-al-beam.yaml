@@ -62,3 +62,5 @@ controller:
 requirements:                  # free mapping, read by design/verify (the full list: docs/verify.md)
   tip_error_m: 0.002           # steady-state end-effector error after a step, m
   human_band_hz: 2.3           # first closed-loop mode must stay above this band, Hz
+  load_cell_bandwidth_hz: 30.0 # [assumption] load cell + DAQ low-pass for the collision force (the paper's Beckhoff chain is not specified; bench DAQs filter at 10-100 Hz)
+  claim_margin: 0.10           # [assumption] a "lower than" paper claim reappears at >= 10 % lower

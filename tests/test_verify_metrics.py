@@ -172,10 +172,12 @@ def test_paper_comparison_criteria_flip_with_the_data():
 
     def coll(f_fl, f_pd, o_fl, n_fl):
         base = {"max_approach_velocity_rad_s": 3.0, "peak_contact_force_n": 10.0, "mean_contact_force_n": 4.0,
+                "contact_impulse_n_s": 10.0,
                 "contact_strain_max": 1e-3, "contact_strain_static": 1e-3, "recovery_overshoot_rad": 0.0,
                 "recovery_oscillations": 0, "recovery_max_v_c_rad_s": 0.5, "recovery_saturated_fraction": 0.1}
         return {"collision": {
-            "fl-vb-psmc": {**base, "peak_contact_force_n": f_fl, "recovery_overshoot_rad": o_fl,
+            "fl-vb-psmc": {**base, "peak_contact_force_n": f_fl, "contact_impulse_n_s": f_fl,
+                           "recovery_overshoot_rad": o_fl,
                            "recovery_oscillations": n_fl},
             "fl-vb-psmc-high-v": base, "psmc": {**base, "max_approach_velocity_rad_s": 5.0},
             "pd-sat": {**base, "max_approach_velocity_rad_s": 5.3, "peak_contact_force_n": f_pd,

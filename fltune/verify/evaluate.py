@@ -59,7 +59,8 @@ def free_joint_speed(t, theta_dot, first_contact_s: float, t_release_s: float) -
     Parameters
     ----------
     t, theta_dot : arrays, s and rad/s.
-    first_contact_s : first instant with a positive contact force, s (NaN: no contact).
+    first_contact_s : start of the first control period with a positive contact force at a sub-step,
+        s (NaN: no contact).
     t_release_s : removal of the obstacle, s.
     """
     t = np.asarray(t, dtype=float)
@@ -117,41 +118,83 @@ def free_motion_metrics(res, meta: dict, tip_band_m: float) -> dict:
     }
 
 
-def collision_metrics(res, meta: dict, band_rad: float) -> dict:
-    """Fig. 6 metrics of one run.
+def _load_cell_arrays(res) -> dict:
+    """The simulator's load-cell arrays (zeros when a result carries none)."""
+    z = np.zeros(np.asarray(res.t).shape)
+    out = {}
+    for key, attr in (("substep_max", "contact_force_substep_max"),
+                      ("filtered_substep_max", "contact_force_filtered_substep_max"),
+                      ("impulse", "contact_impulse")):
+        v = getattr(res, attr, None)
+        out[key] = z if v is None else np.asarray(v, dtype=float)
+    return out
 
-    ``peak_contact_force_n``, ``mean_contact_force_n`` (while in contact), ``contact_duration_s``,
-    ``impact_velocity_rad_s`` (|theta_dot| at first contact), ``max_approach_velocity_rad_s`` (before the
-    release), ``contact_strain_max`` (max |true strain| while the obstacle is there),
-    ``contact_strain_static`` (mean |true strain| over the last 1 s of contact),
-    ``joint_angle_reached_rad`` (mean theta over the last 1 s of contact), then after the release
-    (:func:`fltune.verify.metrics.recovery_metrics` against the joint's final value):
+
+def collision_metrics(res, meta: dict, band_rad: float) -> dict:
+    """Fig. 6 metrics of one run; windows from ``meta`` (:func:`fltune.verify.scenarios.collision_windows`).
+
+    Contact force as the load cell measures it (:func:`fltune.verify.metrics.contact_metrics` on the
+    sub-step arrays): ``peak_contact_force_n`` (peak of the load-cell output, low-pass at
+    ``meta['load_cell_bandwidth_hz']``), ``contact_impulse_n_s`` (integral of the force over the
+    contact), ``quasi_static_contact_force_n`` (mean force after the impact transient),
+    ``raw_peak_contact_force_n`` (unfiltered, every sub-step), ``sampled_peak_contact_force_n`` (the
+    largest control-instant sample: what a 1 kHz read of the unfiltered force shows; phase-dependent),
+    ``mean_contact_force_n`` (mean of the positive control-instant samples), ``contact_duration_s``,
+    ``first_contact_s``, ``contact_end_s``, ``quasi_static_start_s``.
+
+    Speeds: ``impact_velocity_rad_s`` (|theta_dot| at the start of the first contact period),
+    ``max_pre_contact_velocity_rad_s`` (before the first contact), ``max_approach_velocity_rad_s``
+    (before the release, impact transient included), ``max_free_joint_velocity_rad_s`` (the checked
+    speed: before the first contact and from the release on, :func:`free_joint_speed`),
+    ``springback_max_joint_velocity_rad_s`` (the first ``meta['springback_s']`` after the release: the
+    bent link relaxing), ``max_joint_velocity_rad_s`` (whole run), ``max_proxy_velocity_rad_s``.
+
+    Deformation: ``contact_strain_max`` (max |true strain| while the force is > 0 at a control
+    instant), ``contact_strain_static`` (mean |true strain| over the quasi-static window, paper Fig.
+    6(d)), ``joint_angle_reached_rad`` (mean theta there).
+
+    After the release (:func:`fltune.verify.metrics.recovery_metrics` against the joint's final value):
     ``recovery_overshoot_rad``, ``max_recovery_velocity_rad_s``, ``recovery_oscillations``,
-    ``recovery_settling_time_s``, ``recovery_max_v_c_rad_s`` (max |v_c| after the release),
-    ``recovery_saturated_fraction`` (share of samples after the release with the VB torque at its
-    limit); ``max_joint_velocity_rad_s`` (whole run, impact transient included),
-    ``max_free_joint_velocity_rad_s`` (the checked speed: max |theta_dot| before the first contact and
-    from the release on, see :func:`free_joint_speed`), ``peak_torque_nm``.
+    ``recovery_settling_time_s``, ``recovery_initial_error_rad``, ``recovery_max_v_c_rad_s`` (max
+    |v_c| after the release), ``recovery_saturated_fraction`` (share of samples after the release with
+    the VB torque at its limit); ``peak_torque_nm``.
     """
     t = res.t
     tr = float(meta["t_release_s"])
     during = t < tr
-    cm = M.contact_metrics(t, res.contact_force, during)
-    late = M.window_mask(t, tr - 1.0, tr - 1e-9)
-    k_imp = int(np.searchsorted(t, cm["first_contact_s"])) if math.isfinite(cm["first_contact_s"]) else None
+    lc = _load_cell_arrays(res)
+    cm = M.contact_metrics(t, res.contact_force, during, transient_s=float(meta.get("impact_transient_s", 0.0)),
+                           **lc)
+    t_c = cm["first_contact_s"]
+    if math.isfinite(cm["quasi_static_start_s"]):
+        late = M.window_mask(t, cm["quasi_static_start_s"], cm["contact_end_s"])
+    else:
+        late = np.zeros(t.shape, dtype=bool)
+    k_imp = int(np.searchsorted(t, t_c - 1e-12)) if math.isfinite(t_c) else None
+    pre = (t < t_c - 1e-12) if math.isfinite(t_c) else during
+    spring = M.window_mask(t, tr, tr + float(meta.get("springback_s", 0.0)))
     target = final_value(t, res.theta)
     rec = M.recovery_metrics(t, res.theta, res.theta_dot, target, tr, band_rad)
     after = t >= tr
     sig = getattr(res, "signals", {}) or {}
     sat = sig.get("saturated")
     return {
-        "peak_contact_force_n": cm["peak_n"],
+        "peak_contact_force_n": cm["filtered_peak_n"],
+        "contact_impulse_n_s": cm["impulse_n_s"],
+        "quasi_static_contact_force_n": cm["quasi_static_n"],
+        "raw_peak_contact_force_n": cm["raw_peak_n"],
+        "sampled_peak_contact_force_n": cm["peak_n"],
         "mean_contact_force_n": cm["mean_n"],
         "contact_duration_s": cm["duration_s"],
-        "first_contact_s": cm["first_contact_s"],
+        "first_contact_s": t_c,
+        "contact_end_s": cm["contact_end_s"],
+        "quasi_static_start_s": cm["quasi_static_start_s"],
+        "load_cell_bandwidth_hz": float(meta.get("load_cell_bandwidth_hz", math.nan)),
         "impact_velocity_rad_s": float(abs(res.theta_dot[k_imp])) if k_imp is not None else math.nan,
+        "max_pre_contact_velocity_rad_s": M.max_abs(res.theta_dot, pre),
         "max_approach_velocity_rad_s": M.max_abs(res.theta_dot, during),
-        "max_free_joint_velocity_rad_s": free_joint_speed(t, res.theta_dot, cm["first_contact_s"], tr),
+        "max_free_joint_velocity_rad_s": free_joint_speed(t, res.theta_dot, t_c, tr),
+        "springback_max_joint_velocity_rad_s": M.max_abs(res.theta_dot, spring),
         "max_proxy_velocity_rad_s": _proxy_speed(res),
         "contact_strain_max": M.max_abs(res.strain_true, during & (res.contact_force > 0)),
         "contact_strain_static": float(np.mean(np.abs(res.strain_true[late]))) if late.any() else math.nan,

@@ -235,10 +235,39 @@ def recovery_metrics(t, theta, theta_dot, target, t_release: float, band: float)
             "settling_time_s": ts}
 
 
-def contact_metrics(t, force, mask=None) -> dict:
-    """Peak and mean contact force while in contact (force > 0), N; contact duration, s.
+def contact_metrics(t, force, mask=None, *, substep_max=None, filtered_substep_max=None, impulse=None,
+                    transient_s: float = 0.0) -> dict:
+    """Contact force figures over the obstacle's active window ``mask``.
 
-    The mean is over the samples with a positive force inside ``mask`` (the obstacle's active window).
+    From the control-instant samples ``force`` (N): ``peak_n`` (the largest sample; a sampling artefact
+    for impacts shorter than the period, kept for comparison), ``mean_n`` (mean of the positive
+    samples), ``duration_s`` (positive samples times the period), ``first_contact_s`` (the first
+    positive sample).
+
+    With the simulator's load-cell arrays (``SimResult.contact_force_substep_max``,
+    ``contact_force_filtered_substep_max``, ``contact_impulse``) the contact is found at the sub-steps
+    instead: it starts at ``t_k`` of the first period k whose sub-step maximum is > 0 and ends at
+    ``t_{j+1}`` of the last such period j inside ``mask`` (``first_contact_s``, ``contact_end_s``;
+    ``duration_s`` is their difference), and
+
+    - ``raw_peak_n``: max of the raw force over every sub-step of the contact, N;
+    - ``filtered_peak_n``: max of the load-cell output over every sub-step from the first contact to
+      the end of the run (the filter lags the force), N;
+    - ``impulse_n_s``: ``J(contact_end) - J(first_contact)``, the integral of the force over the
+      contact (integrated with the plant; bandwidth-independent), N s;
+    - ``quasi_static_n``: mean force over ``[first_contact + transient_s, contact_end]``, computed
+      as the impulse over that window divided by its length (sub-step exact), N; NaN when the contact
+      is shorter than the transient;
+    - ``quasi_static_start_s``: start of that window, s.
+
+    Parameters
+    ----------
+    t : control instants, s. force : total contact force at ``t``, N.
+    mask : bool array, the obstacle's active window (default: the whole run).
+    substep_max, filtered_substep_max : per-period maxima of the raw and filtered force over
+        ``[t_k, t_k+1]``, N. impulse : ``int_0^t_k F dt``, N s.
+    transient_s : length of the impact transient, s (fixed before the run,
+        :func:`fltune.verify.scenarios.collision_windows`).
     """
     t = np.asarray(t, dtype=float)
     f = np.asarray(force, dtype=float)
@@ -248,8 +277,29 @@ def contact_metrics(t, force, mask=None) -> dict:
     fm = f[mask]
     on = fm > 0.0
     dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
-    if not on.any():
-        return {"peak_n": 0.0, "mean_n": 0.0, "duration_s": 0.0, "first_contact_s": math.nan}
-    first = float(t[mask][np.argmax(on)])
-    return {"peak_n": float(np.max(fm)), "mean_n": float(np.mean(fm[on])),
-            "duration_s": float(on.sum() * dt), "first_contact_s": first}
+    nan = math.nan
+    if substep_max is None:
+        if not on.any():
+            return {"peak_n": 0.0, "mean_n": 0.0, "duration_s": 0.0, "first_contact_s": nan}
+        first = float(t[mask][np.argmax(on)])
+        return {"peak_n": float(np.max(fm)), "mean_n": float(np.mean(fm[on])),
+                "duration_s": float(on.sum() * dt), "first_contact_s": first}
+    smax = np.asarray(substep_max, dtype=float)
+    fmax = np.asarray(filtered_substep_max, dtype=float)
+    J = np.asarray(impulse, dtype=float)
+    touching = np.nonzero(mask & (smax > 0.0))[0]
+    if touching.size == 0:
+        return {"peak_n": 0.0, "mean_n": 0.0, "duration_s": 0.0, "first_contact_s": nan,
+                "contact_end_s": nan, "raw_peak_n": 0.0, "filtered_peak_n": 0.0, "impulse_n_s": 0.0,
+                "quasi_static_n": nan, "quasi_static_start_s": nan}
+    k0, k1 = int(touching[0]), int(min(touching[-1] + 1, t.size - 1))
+    t0, t1 = float(t[k0]), float(t[k1])
+    kq = int(np.searchsorted(t, t0 + float(transient_s) - 1e-12))
+    if kq < k1:
+        qs, tq = float((J[k1] - J[kq]) / (t[k1] - t[kq])), float(t[kq])
+    else:
+        qs, tq = nan, nan
+    return {"peak_n": float(np.max(fm)), "mean_n": float(np.mean(fm[on])) if on.any() else 0.0,
+            "duration_s": t1 - t0, "first_contact_s": t0, "contact_end_s": t1,
+            "raw_peak_n": float(np.max(smax[k0:k1])), "filtered_peak_n": float(np.max(fmax[k0:])),
+            "impulse_n_s": float(J[k1] - J[k0]), "quasi_static_n": qs, "quasi_static_start_s": tq}

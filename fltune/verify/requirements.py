@@ -43,6 +43,12 @@ REQUIREMENT_KEYS: dict[str, tuple[Any, str, str]] = {
                             "scenario; default: not checked"),
     "robust_tip_error_m": (None, "m", "max tip error over the robustness samples; default: not "
                            "checked (payload mismatch moves the static deflection by design)"),
+    "load_cell_bandwidth_hz": (30.0, "Hz", "bandwidth of the load cell + DAQ that the collision's "
+                               "contact force is read through (second-order low-pass, damping 0.7); "
+                               "default 30 Hz: bench DAQ chains filter at 10-100 Hz, well below a "
+                               "strain-gauge load cell's own 0.5-5 kHz resonance"),
+    "claim_margin": (0.10, "1", "a paper claim 'A is lower than B' reappears only when A is at least "
+                     "this fraction below B (the same rule for every such claim)"),
 }
 
 

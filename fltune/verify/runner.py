@@ -261,7 +261,8 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
         v_hi = req["collision_high_velocity_rad_s"]
         specs["collision"] = S.collision_spec(robot, params, torque_limit_nm=F_c,
                                               high_velocity_rad_s=float(v_hi) if v_hi is not None else V * 5 / 3,
-                                              contact_s=3.0 * ts, recovery_s=3.5 * ts)
+                                              contact_s=3.0 * ts, recovery_s=3.5 * ts,
+                                              load_cell_bandwidth_hz=value_or_default("load_cell_bandwidth_hz", 30.0))
     if "human_push" in names:
         specs["human_push"] = S.human_push_spec(robot, params, model.rigid.inertia_kg_m2, seed=seed,
                                                 recovery_s=5.0 * ts, settle_s=1.5 * ts)
@@ -329,13 +330,15 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
         checks.append(check_true(f"free_motion.{fl}.finite", m["finite"], "simulation stayed finite"))
     if "collision" in scen_out:
         m = scen_out["collision"][fl]
-        add_max(f"collision.{fl}.max_joint_velocity_rad_s", m["max_free_joint_velocity_rad_s"], vlim, "rad/s",
-                "approach (before the first contact) and recovery (from the release); the impact "
-                f"transient in contact ({m['max_joint_velocity_rad_s']:.3g} rad/s over the whole run) is reported, not checked")
+        add_max(f"collision.{fl}.max_free_joint_velocity_rad_s", m["max_free_joint_velocity_rad_s"], vlim, "rad/s",
+                f"max |joint speed| before the first contact (t < {m['first_contact_s']:.3f} s) and from the "
+                f"release on (t >= {specs['collision'].meta['t_release_s']:.3f} s, spring-back included: "
+                f"{m['springback_max_joint_velocity_rad_s']:.3g} rad/s in its first half first-mode period); "
+                f"not checked: in contact ({m['max_joint_velocity_rad_s']:.3g} rad/s over the whole run)")
         add_max(f"collision.{fl}.recovery_overshoot_rad", m["recovery_overshoot_rad"], "recovery_overshoot_rad",
                 "rad", "past the final angle after the release")
         add_max(f"collision.{fl}.peak_contact_force_n", m["peak_contact_force_n"], "max_contact_force_n", "N",
-                "load cell at the tip")
+                f"peak of the load cell at the tip through its {m['load_cell_bandwidth_hz']:g} Hz low-pass")
     if "human_push" in scen_out:
         m = scen_out["human_push"][fl]
         add_max(f"human_push.{fl}.recovery_overshoot_rad", m["recovery_overshoot_rad"], "recovery_overshoot_rad",
@@ -352,7 +355,7 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
                                     damping_normalised=req.sources["min_damping_ratio"] == "derived")
 
     predicted = (params.get("checks") or {}).get("joint_speed_peak_ratio_rigid")
-    comparison = paper_comparison(scen_out, req, V, predicted_speed_ratio=predicted)
+    comparison = paper_comparison(scen_out, req, V, predicted_speed_ratio=predicted, params=params)
     definitions = {nm: {"duration_s": float(sp.scenario.duration_s),
                         "controllers": {r.controller if r.key == r.controller else r.key: dict(r.overrides)
                                         for r in sp.runs},

@@ -22,10 +22,31 @@ import numpy as np
 __all__ = [
     "SmoothSteps", "HalfSine", "SineBurst", "Run", "ScenarioSpec", "SCENARIO_NAMES",
     "free_motion_spec", "collision_spec", "human_push_spec", "robustness_motion_spec",
-    "size_large_push",
+    "size_large_push", "collision_windows", "COLLISION_WINDOW_DEFINITIONS",
 ]
 
 SCENARIO_NAMES = ("free_motion", "collision", "human_push", "robustness")
+
+#: damping ratio of the load cell + DAQ low-pass (bench-models.md, "Instruments")
+LOAD_CELL_DAMPING_RATIO = 0.7
+
+#: What each collision window is (copied into the report's scenario definitions).
+COLLISION_WINDOW_DEFINITIONS = {
+    "contact": "from the start of the first control period in which the contact force is > 0 at any "
+               "RK4 sub-step to the end of the last such period before the release (bounces included)",
+    "approach": "before the contact (the joint speed V governs)",
+    "impact_transient": "the first impact_transient_s = 3 max(1/f_1, H) s of the contact",
+    "quasi_static": "from the end of the impact transient to the end of the contact: quasi-static force "
+                    "(impulse over the window / its length), static strain, joint angle reached",
+    "springback": "the first springback_s = 1/(2 f_1) s after the release: the bent link relaxing "
+                  "drives the joint (springback_max_joint_velocity_rad_s)",
+    "recovery": "from the release to the end of the run (spring-back included); recovery_* metrics "
+                "start at the largest error after the release",
+    "load_cell": "contact force through a second-order low-pass at load_cell_bandwidth_hz "
+                 "(damping load_cell_damping_ratio), integrated with the plant at every sub-step; "
+                 "peak_contact_force_n is its peak, raw_peak_contact_force_n the unfiltered sub-step "
+                 "peak, contact_impulse_n_s the integral of the force over the contact",
+}
 
 
 # --------------------------------------------------------------------------------------- references
@@ -189,8 +210,33 @@ def robustness_motion_spec(robot, params: dict, *, hold_s: float = 2.0, settle_s
     return ScenarioSpec("robustness", scen, (Run("fl-vb-psmc", "fl-vb-psmc"),), base.meta)
 
 
+def _first_mode_hz(robot, params: dict) -> float:
+    """Frequency of the link's first flexible mode (Hz), from the parameter set's model."""
+    try:
+        return float(params["model"]["modes"][0]["frequency_hz"])
+    except (KeyError, IndexError, TypeError, ValueError):
+        from fltune.model import build_model
+        return float(build_model(robot, n_modes=1).basis[0].omega_rad_s / (2.0 * math.pi))
+
+
+def collision_windows(first_mode_hz: float, time_constant_s: float) -> dict:
+    """Physics-defined windows of the collision scenario (s), fixed before any simulation.
+
+    ``impact_transient_s = 3 max(1/f_1, H)``: the impact excites the link's modes (with the tip held by
+    the load cell they are stiffer than the free first mode, so this covers at least 3 of their periods)
+    and the proxy's sliding-mode dynamics (time constant H, eq. 10) settle the controller against the
+    obstacle; the quasi-static force and strain are means from there to the end of the contact.
+    ``springback_s = 1/(2 f_1)``: after the release the bent link relaxes through its undeflected shape
+    within half a period of its first mode; the joint speed in that window is the spring-back.
+    """
+    t1 = 1.0 / float(first_mode_hz)
+    h = float(time_constant_s) if math.isfinite(float(time_constant_s)) else 0.0
+    return {"impact_transient_s": 3.0 * max(t1, h), "springback_s": 0.5 * t1}
+
+
 def collision_spec(robot, params: dict, *, torque_limit_nm: float, high_velocity_rad_s: float,
-                   contact_s: float = 3.0, recovery_s: float = 3.5) -> ScenarioSpec:
+                   contact_s: float = 3.0, recovery_s: float = 3.5,
+                   load_cell_bandwidth_hz: float = 30.0) -> ScenarioSpec:
     """Fig. 6: the tip hits a load cell during a fast move; the obstacle is removed after ``contact_s``.
 
     Move from ``c - 0.3 h`` to ``c + 0.45 h`` (c, h: middle and half-span of the joint range) as a
@@ -198,7 +244,9 @@ def collision_spec(robot, params: dict, *, torque_limit_nm: float, high_velocity
     load cell (default stiffness of fltune.sim) at the tip at 60 % of the way. Obstacle present from
     t = 0 to the release at ``0.5 + contact_s``; then ``recovery_s`` of free recovery to the target.
     Every controller gets the same torque limit ``torque_limit_nm`` (paper: 2 N m). Controllers:
-    fl-vb-psmc at the design V and at ``high_velocity_rad_s``, psmc, pd-sat.
+    fl-vb-psmc at the design V and at ``high_velocity_rad_s``, psmc, pd-sat. The contact force is read
+    through the load cell + DAQ low-pass at ``load_cell_bandwidth_hz`` (damping 0.7); the windows the
+    metrics use are :func:`collision_windows` (in ``meta``).
     """
     sim = _sim()
     lo, hi = _range(robot)
@@ -210,8 +258,12 @@ def collision_spec(robot, params: dict, *, torque_limit_nm: float, high_velocity
     ref = SmoothSteps(th0, (th1,), (t_move,), (0.1,))
     L = robot.link.length_m
     obs = sim.Obstacle(angle_rad=th_obs, position_m=L, t_on_s=0.0, t_off_s=t_release)
+    sensors = sim.SensorOptions(load_cell_bandwidth_hz=float(load_cell_bandwidth_hz),
+                                load_cell_damping_ratio=LOAD_CELL_DAMPING_RATIO)
     scen = sim.Scenario(duration_s=t_release + recovery_s, reference=ref, obstacles=(obs,),
-                        initial_theta_rad=th0, name="collision")
+                        initial_theta_rad=th0, name="collision", sensors=sensors)
+    f1 = _first_mode_hz(robot, params)
+    windows = collision_windows(f1, float(params["vbpsmc"]["time_constant"]))
     F = ("torque_limit_nm", float(torque_limit_nm))
     runs = (Run("fl-vb-psmc", "fl-vb-psmc", (F,)),
             Run("fl-vb-psmc-high-v", "fl-vb-psmc", (F, ("velocity_limit_rad_s", float(high_velocity_rad_s)))),
@@ -220,7 +272,10 @@ def collision_spec(robot, params: dict, *, torque_limit_nm: float, high_velocity
     meta = {"t_move_s": t_move, "t_release_s": t_release, "target_rad": th1, "obstacle_rad": th_obs,
             "theta0_rad": th0, "torque_limit_nm": float(torque_limit_nm),
             "velocity_limit_rad_s": float(params["vbpsmc"]["velocity_limit"]),
-            "high_velocity_rad_s": float(high_velocity_rad_s)}
+            "high_velocity_rad_s": float(high_velocity_rad_s),
+            "load_cell_bandwidth_hz": float(load_cell_bandwidth_hz),
+            "load_cell_damping_ratio": LOAD_CELL_DAMPING_RATIO, "first_mode_hz": f1, **windows,
+            "windows": COLLISION_WINDOW_DEFINITIONS}
     return ScenarioSpec("collision", scen, runs, meta)
 
 
