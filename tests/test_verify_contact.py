@@ -158,3 +158,76 @@ def test_no_obstacle_gives_zero_load_cell_arrays():
     res = simulate(model, PDStandin(kp=5, kd=0.5, limit=1.0), Scenario(duration_s=0.05, reference=0.1),
                    method="reference")
     assert np.all(res.contact_force_filtered == 0) and np.all(res.contact_impulse == 0)
+
+
+# ------------------------------------------------------------------ windows defined by the physics
+def _synthetic_contact(T=1e-3, t_end=2.0, t_release=1.5):
+    """A 0.4 ms impact between two control instants (100 N crest, 0.02 N s) at 0.5004 s, then 4 N
+    from 0.6 s to the release: per-period sub-step maxima and the impulse as the simulator gives them."""
+    t = np.round(np.arange(0.0, t_end + T / 2, T), 9)
+    n = t.size
+    smax, J = np.zeros(n), np.zeros(n)
+    k_imp, k_qs0, k_rel = 500, 600, int(round(t_release / T))
+    smax[k_imp] = 100.0
+    J[k_imp + 1:] = 0.02
+    smax[k_qs0:k_rel] = 4.0
+    J[k_qs0 + 1:] += 4.0 * T * np.clip(np.arange(1, n - k_qs0), 0, k_rel - k_qs0)
+    force = np.where((t > 0.6 - 1e-9) & (t < t_release - 1e-9), 4.0, 0.0)   # control instants
+    force[k_qs0] = 0.0
+    return t, force, smax, 0.5 * smax, J
+
+
+def test_contact_metrics_find_the_contact_at_the_substeps():
+    from fltune.verify import metrics as M
+    t, force, smax, fmax, J = _synthetic_contact()
+    during = t < 1.5
+    old = M.contact_metrics(t, force, during)
+    assert old["first_contact_s"] == pytest.approx(0.601)    # control instants miss the impact
+    c = M.contact_metrics(t, force, during, substep_max=smax, filtered_substep_max=fmax, impulse=J,
+                          transient_s=0.3)
+    assert c["first_contact_s"] == pytest.approx(0.5)       # the period in which the impact falls
+    assert c["contact_end_s"] == pytest.approx(1.5)
+    assert c["raw_peak_n"] == pytest.approx(100.0) and c["filtered_peak_n"] == pytest.approx(50.0)
+    assert c["impulse_n_s"] == pytest.approx(0.02 + 4.0 * 0.9, rel=1e-9)
+    assert c["quasi_static_start_s"] == pytest.approx(0.8)
+    assert c["quasi_static_n"] == pytest.approx(4.0, rel=1e-9)
+    # a transient longer than the contact: no quasi-static figure rather than a wrong one
+    c = M.contact_metrics(t, force, during, substep_max=smax, filtered_substep_max=fmax, impulse=J,
+                          transient_s=2.0)
+    assert math.isnan(c["quasi_static_n"])
+    z = np.zeros_like(t)
+    c = M.contact_metrics(t, z, during, substep_max=z, filtered_substep_max=z, impulse=z)
+    assert c["impulse_n_s"] == 0.0 and math.isnan(c["first_contact_s"])
+
+
+def test_collision_metrics_report_the_springback_and_check_it():
+    # joint: 3 rad/s approach, an 8 rad/s impact transient inside the contact, and a 3.6 rad/s
+    # spring-back 20 ms after the release; the checked speed keeps the spring-back (it is not hidden)
+    from types import SimpleNamespace
+    from fltune.verify.evaluate import collision_metrics
+    from fltune.verify.scenarios import collision_windows
+    t, force, smax, fmax, J = _synthetic_contact()
+    thd = np.where(t < 0.5, 3.0, 0.0)
+    thd[(t > 0.502) & (t < 0.51)] = 8.0
+    thd[(t > 1.52) & (t < 1.525)] = -3.6
+    thd[t > 1.7] = -1.0
+    w = collision_windows(first_mode_hz=5.0, time_constant_s=0.1)
+    assert w == {"impact_transient_s": pytest.approx(0.6), "springback_s": pytest.approx(0.1)}
+    meta = {"t_release_s": 1.5, "torque_limit_nm": 2.0, "load_cell_bandwidth_hz": 30.0, **w}
+    z = np.zeros_like(t)
+    res = SimpleNamespace(t=t, contact_force=force, theta_dot=thd, theta=np.cumsum(thd) * 1e-3,
+                          strain_true=np.where(smax > 0, 1e-3, 0.0), v_c=z, torque_applied=z, signals={},
+                          contact_force_substep_max=smax, contact_force_filtered_substep_max=fmax,
+                          contact_impulse=J)
+    m = collision_metrics(res, meta, band_rad=0.01)
+    assert m["first_contact_s"] == pytest.approx(0.5)
+    assert m["max_pre_contact_velocity_rad_s"] == pytest.approx(3.0)
+    assert m["max_joint_velocity_rad_s"] == pytest.approx(8.0)
+    assert m["springback_max_joint_velocity_rad_s"] == pytest.approx(3.6)
+    assert m["max_free_joint_velocity_rad_s"] == pytest.approx(3.6)
+    assert m["quasi_static_start_s"] == pytest.approx(1.1)
+    assert m["quasi_static_contact_force_n"] == pytest.approx(4.0)
+    assert m["contact_strain_static"] == pytest.approx(1e-3)
+    assert m["peak_contact_force_n"] == pytest.approx(50.0)       # the filtered peak
+    assert m["raw_peak_contact_force_n"] == pytest.approx(100.0)
+    assert m["sampled_peak_contact_force_n"] == pytest.approx(4.0)

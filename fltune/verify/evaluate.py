@@ -167,7 +167,7 @@ def collision_metrics(res, meta: dict, band_rad: float) -> dict:
                            **lc)
     t_c = cm["first_contact_s"]
     if math.isfinite(cm["quasi_static_start_s"]):
-        late = M.window_mask(t, cm["quasi_static_start_s"], cm["contact_end_s"])
+        late = M.window_mask(t, cm["quasi_static_start_s"], cm["contact_end_s"]) & (t < cm["contact_end_s"] - 1e-12)
     else:
         late = np.zeros(t.shape, dtype=bool)
     k_imp = int(np.searchsorted(t, t_c - 1e-12)) if math.isfinite(t_c) else None
