@@ -80,6 +80,13 @@ def test_vacuous_premises_are_not_applicable():
     scen = _scen()
     scen["free_motion"]["fl-vb-psmc"]["max_demanded_velocity_rad_s"] = 2.0
     assert by(paper_comparison(scen, _req(), 3.0), "joint speed stays at V")["applicable"] is False
+    # a torque-limited approach that never reaches V (heavy arm): V never binds in the collision move
+    scen = _scen()
+    for run in scen["collision"].values():
+        run["max_pre_contact_velocity_rad_s"] = 1.2
+    out = paper_comparison(scen, _req(), 3.0)
+    for word in ("keeps the joint speed at V", "Lowering V"):
+        assert by(out, word)["applicable"] is False and by(out, word)["reappeared"] is None, word
     # no contact: no force, deformation or recovery claim
     scen = _scen()
     for run in scen["collision"].values():

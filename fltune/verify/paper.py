@@ -4,7 +4,8 @@ Each claim is evaluated on the simulated metrics with a fixed, documented rule (
 "Paper claims"), fixed before the run:
 
 - a claim whose premise does not hold for this parameter set or run (V = inf, no deflection
-  compensation, no strain feedback, no contact) is ``"applicable": false`` with ``"reappeared": null``;
+  compensation, no strain feedback, no contact, a move that never asks for more than V) is
+  ``"applicable": false`` with ``"reappeared": null``;
   a claim whose scenario was not run has ``"applicable": null`` and ``"reappeared": null``;
 - every claim compares like with like: the same statistic with and without the feature;
 - a comparison "A is lower than B" reappears only when ``1 - A/B >= claim_margin`` (requirements,
@@ -270,6 +271,11 @@ def _strain_claims(scen, margin, velocity_limit, v_high):
         out.append(_not_applicable(c2, p2, "V = inf: the two runs have the same (no) bound"))
     elif not (math.isfinite(s["fl-vb-psmc"]) and math.isfinite(s["fl-vb-psmc-high-v"])):
         out.append(_not_applicable(c2, p2, "no quasi-static contact in one of the runs"))
+    elif not _get(scen, "collision", "fl-vb-psmc-high-v", "max_pre_contact_velocity_rad_s") > velocity_limit:
+        v_hi_run = _get(scen, "collision", "fl-vb-psmc-high-v", "max_pre_contact_velocity_rad_s")
+        out.append(_not_applicable(c2, p2, f"the high-V run approaches at {v_hi_run:.3f} rad/s, never above "
+                                           f"the design V = {velocity_limit:g} rad/s: the two runs do not "
+                                           f"differ in V"))
     else:
         ev = _Evidence(scen, "collision")
         r = reduction(s["fl-vb-psmc"], s["fl-vb-psmc-high-v"])
@@ -352,6 +358,10 @@ def _collision_speed_claim(scen, velocity_limit, tol, margin):
     if not math.isfinite(v_fl):     # older metrics without the pre-contact speed
         key = "max_approach_velocity_rad_s"
         v_fl, v_ps, v_pd = (_get(scen, "collision", k, key) for k in ("fl-vb-psmc", "psmc", "pd-sat"))
+    if not max(v_ps, v_pd) > velocity_limit:
+        return _not_applicable(claim, paper, f"the move never asks for more than V under the collision torque "
+                                             f"limit: psmc {v_ps:.3f}, pd-sat {v_pd:.3f} rad/s before the "
+                                             f"contact, V = {velocity_limit:g} rad/s")
     v_exceed = velocity_limit * (1.0 + margin)
     ok = v_fl <= vlim and v_ps >= v_exceed and v_pd >= v_exceed
     if v_fl > vlim:
