@@ -72,7 +72,8 @@ def test_vacuous_premises_are_not_applicable():
     for run in scen["collision"].values():
         run["velocity_limit_rad_s"] = math.inf
     out = paper_comparison(scen, _req(collision_high_velocity_rad_s=math.inf), math.inf)
-    for word in ("joint speed stays at V", "keeps the joint speed at V", "Lowering V"):
+    for word in ("joint speed stays at V", "keeps the joint speed at V", "Lowering V", "contact force",
+                 "static link deformation"):
         e = by(out, word)
         assert e["applicable"] is False and e["reappeared"] is None and e["explanation"] == "", word
         assert "not applicable" in e["observed"]
@@ -203,3 +204,19 @@ def test_explanations_quote_the_metrics_of_a_real_run():
     # the windows are stated in the report's definitions
     d = res.definitions["collision"]
     assert {"impact_transient_s", "springback_s", "windows", "load_cell_bandwidth_hz"} <= set(d)
+
+
+def test_explanations_follow_the_run_without_strain_feedback():
+    # K_s = 0: no explanation may invoke the strain feedback's v_c
+    scen = _scen()
+    for run in scen["collision"].values():
+        run.update(recovery_overshoot_rad=0.009, recovery_oscillations=1, recovery_max_v_c_rad_s=0.0)
+    scen["human_push"]["fl-vb-psmc"]["residual_vibration_strain"] = 3e-5
+    params = {"deflection": {"mode": "off"}, "strain_feedback": {"gain": 0.0}}
+    out = paper_comparison(scen, _req(), 3.0, params=params)
+    rec, push = by(out, "After the release"), by(out, "large push")
+    assert rec["reappeared"] is False and "band-passed strain" not in rec["explanation"]
+    assert "1 crossing" in rec["explanation"]
+    assert push["reappeared"] is False and "v_c" not in push["explanation"]
+    assert "residual strain 3e-05 > requirement 2e-05" in push["explanation"]
+    _assert_explanations_quote_their_metrics(out, scen)

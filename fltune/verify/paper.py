@@ -106,7 +106,8 @@ def _lower_rule(margin: float) -> str:
     return f"reappears when 1 - A/B >= claim_margin = {margin:g}"
 
 
-def _free_motion_claims(scen, velocity_limit, tol, tip_lim, margin, feats, predicted_speed_ratio):
+def _free_motion_claims(scen, velocity_limit, tol, tip_lim, margin, feats, predicted_speed_ratio,
+                        resid_lim=None):
     out = []
     # Fig. 5: the joint speed stays at V when the reference asks for more
     c5 = "Free motion: the joint speed stays at V when the reference asks for more (Fig. 5)"
@@ -122,12 +123,14 @@ def _free_motion_claims(scen, velocity_limit, tol, tip_lim, margin, feats, predi
         v = _get(scen, "free_motion", "fl-vb-psmc", "max_joint_velocity_rad_s")
         vp = _get(scen, "free_motion", "fl-vb-psmc", "max_proxy_velocity_rad_s")
         v_nosf = _get(scen, "free_motion", "vb-psmc", "max_joint_velocity_rad_s")
+        same = math.isfinite(v_nosf) and abs(v_nosf - v) <= tol * velocity_limit
         why = (f"The proxy velocity is bounded by V (eq. 6): {ev('fl-vb-psmc', 'max_proxy_velocity_rad_s')} "
                f"rad/s here. The joint follows the proxy through the PID coupling, whose zero (K_d s + K_p) "
                f"makes the joint overshoot a velocity step of the proxy: "
                f"{ev('fl-vb-psmc', 'max_joint_velocity_rad_s')} rad/s with strain feedback, "
-               f"{ev('vb-psmc', 'max_joint_velocity_rad_s')} rad/s without (vb-psmc), so it is the "
-               f"coupling, not the vibration loop.")
+               f"{ev('vb-psmc', 'max_joint_velocity_rad_s')} rad/s without (vb-psmc)"
+               + (", so it is the coupling, not the vibration loop." if same else
+                  ", so the vibration loop changes it too."))
         if predicted_speed_ratio is not None:
             why += (f" Design predicts it from the linear rigid-joint coupling: a peak of "
                     f"{predicted_speed_ratio:.3g} V for a proxy velocity step "
@@ -159,8 +162,9 @@ def _free_motion_claims(scen, velocity_limit, tol, tip_lim, margin, feats, predi
                f"{ev('vb-psmc-no-deflection', 'tip_error_static_m', '.3f', 1e3)} mm): "
                + ("the compensated error exceeds the tip-error requirement"
                   if not e_fl <= tip_lim else
-                  "the static deflection of this robot is small against the residual error, so "
-                  "compensating it lowers the maximum by less than the margin"))
+                  "without compensation the static part is only "
+                  f"{100 * s_nd / e_nd if e_nd > 0 else math.nan:.0f} % of the max error; the rest, which "
+                  "compensation does not remove, keeps the maximum within the margin"))
         out.append(_entry(
             c4, "max error 2 mm with FL-VB-PSMC; a visible static gravity error without compensation",
             f"max tip error fl-vb-psmc {1e3 * e_fl:.3f} mm vs vb-psmc-no-deflection {1e3 * e_nd:.3f} mm "
@@ -181,9 +185,11 @@ def _free_motion_claims(scen, velocity_limit, tol, tip_lim, margin, feats, predi
         r_vb = _get(scen, "free_motion", "vb-psmc", "residual_vibration_strain")
         red = reduction(r_fl, r_vb)
         why = (f"Residual strain amplitude {ev('fl-vb-psmc', 'residual_vibration_strain')} with strain "
-               f"feedback against {ev('vb-psmc', 'residual_vibration_strain')} without: with K_s from "
-               f"design the first mode's closed-loop damping is not far enough above the structural "
-               f"damping for the ringing after a step to decay faster.")
+               f"feedback against {ev('vb-psmc', 'residual_vibration_strain')} without ({100 * red:.0f} % "
+               f"lower, margin {100 * margin:g} %)"
+               + (f"; both are below the residual-vibration requirement {resid_lim:.3g}: the steps leave "
+                  f"little ringing to suppress." if resid_lim is not None and max(r_fl, r_vb) <= resid_lim
+                  else "."))
         out.append(_entry(
             c4b, "oscillations suppressed with vibration control, ringing without",
             f"residual strain amplitude fl-vb-psmc {r_fl:.3g}, vb-psmc (no strain feedback) {r_vb:.3g} "
@@ -194,7 +200,7 @@ def _free_motion_claims(scen, velocity_limit, tol, tip_lim, margin, feats, predi
     return out
 
 
-def _force_claim(scen, margin):
+def _force_claim(scen, margin, velocity_limit):
     claim = "Lower contact force for FL-VB-PSMC at the design V than for PD-sat (Fig. 6c)"
     paper = "32 % lower normal contact force (FL-VB-PSMC V = 3 vs PD-sat), load-cell measurement"
     ev = _Evidence(scen, "collision")
@@ -202,6 +208,9 @@ def _force_claim(scen, margin):
     f_pd = _get(scen, "collision", "pd-sat", "peak_contact_force_n")
     j_fl = _get(scen, "collision", "fl-vb-psmc", "contact_impulse_n_s")
     j_pd = _get(scen, "collision", "pd-sat", "contact_impulse_n_s")
+    if not math.isfinite(velocity_limit):
+        return _not_applicable(claim, paper, "V = inf: the paper attributes the lower force to the velocity "
+                                             "boundary layer, which this set does not have")
     if not (j_fl > 0 and j_pd > 0):
         return _not_applicable(claim, paper, "no contact in one of the runs")
     bw = _get(scen, "collision", "fl-vb-psmc", "load_cell_bandwidth_hz")
@@ -245,18 +254,25 @@ def _strain_claims(scen, margin, velocity_limit, v_high):
          for k in ("fl-vb-psmc", "fl-vb-psmc-high-v", "psmc", "pd-sat")}
     c1 = "Less static link deformation in contact with FL-VB-PSMC than with PSMC and PD-sat (Fig. 6d)"
     p1 = "FL-VB-PSMC deforms the link least (Fig. 6(d), static strain)"
-    if not all(math.isfinite(s[k]) for k in ("fl-vb-psmc", "psmc", "pd-sat")):
+    if not math.isfinite(velocity_limit):
+        out.append(_not_applicable(c1, p1, "V = inf: the paper attributes the lower deformation to the "
+                                           "velocity boundary layer, which this set does not have"))
+    elif not all(math.isfinite(s[k]) for k in ("fl-vb-psmc", "psmc", "pd-sat")):
         out.append(_not_applicable(c1, p1, "no quasi-static contact in one of the runs"))
     else:
         ev = _Evidence(scen, "collision")
+        q = {k: _get(scen, "collision", k, "quasi_static_contact_force_n") for k in s}
         r_ps, r_pd = reduction(s["fl-vb-psmc"], s["psmc"]), reduction(s["fl-vb-psmc"], s["pd-sat"])
         why = (f"Static strain at the gauge {ev('fl-vb-psmc', 'contact_strain_static')} (fl-vb-psmc), "
                f"{ev('psmc', 'contact_strain_static')} (psmc), {ev('pd-sat', 'contact_strain_static')} "
                f"(pd-sat), under quasi-static forces {ev('fl-vb-psmc', 'quasi_static_contact_force_n', '.2f')}, "
                f"{ev('psmc', 'quasi_static_contact_force_n', '.2f')}, "
-               f"{ev('pd-sat', 'quasi_static_contact_force_n', '.2f')} N: the static bend follows the "
-               f"quasi-static force, and that is what the shared torque limit holds against the load cell "
-               f"whatever the controller.")
+               f"{ev('pd-sat', 'quasi_static_contact_force_n', '.2f')} N"
+               + (": the forces are within the margin of each other (the shared torque limit holds the tip "
+                  "on the load cell whatever the controller), and so is the static bend."
+                  if all(abs(reduction(q[a], q[b])) < margin for a, b in (("fl-vb-psmc", "psmc"),
+                                                                         ("fl-vb-psmc", "pd-sat")))
+                  else "."))
         out.append(_entry(
             c1, p1,
             f"static strain in contact: fl-vb-psmc {s['fl-vb-psmc']:.4g}, psmc {s['psmc']:.4g} "
@@ -317,24 +333,32 @@ def _recovery_claim(scen, band, velocity_limit):
     o_ps, n_ps, od_ps = od("psmc")
     o_pd, n_pd, od_pd = od("pd-sat")
     why = []
+    deg = 180 / math.pi
     if not od_fl:
         vc = _get(scen, "collision", "fl-vb-psmc", "recovery_max_v_c_rad_s")
-        why.append(f"FL-VB-PSMC overshoots by {ev('fl-vb-psmc', 'recovery_overshoot_rad', '.2f', 180 / math.pi)} "
-                   f"deg: the link, bent by the load cell (static strain "
-                   f"{ev('fl-vb-psmc', 'contact_strain_static')} at the gauge), springs back at the release "
-                   f"(joint speed {ev('fl-vb-psmc', 'springback_max_joint_velocity_rad_s')} rad/s within half a "
-                   f"first-mode period) and the band-passed strain drives the proxy (max |v_c| "
-                   f"{ev('fl-vb-psmc', 'recovery_max_v_c_rad_s')} rad/s"
-                   f"{', beyond V: clipped by the velocity bound' if vc > velocity_limit else ''}; VB torque "
-                   f"at the collision limit {ev('fl-vb-psmc', 'recovery_saturated_fraction', '.0f', 100)} % "
-                   f"of the recovery)")
+        txt = (f"FL-VB-PSMC passes its final angle by {ev('fl-vb-psmc', 'recovery_overshoot_rad', '.2f', deg)} "
+               f"deg with {ev('fl-vb-psmc', 'recovery_oscillations', '.0f')} crossing(s): the link, bent by the "
+               f"load cell (static strain {ev('fl-vb-psmc', 'contact_strain_static')} at the gauge), springs "
+               f"back at the release (joint speed {ev('fl-vb-psmc', 'springback_max_joint_velocity_rad_s')} "
+               f"rad/s within half a first-mode period)")
+        if vc > 1e-6:
+            txt += (f" and the band-passed strain drives the proxy (max |v_c| "
+                    f"{ev('fl-vb-psmc', 'recovery_max_v_c_rad_s')} rad/s"
+                    f"{', beyond V: clipped by the velocity bound' if vc > velocity_limit else ''}; VB torque "
+                    f"at the collision limit {ev('fl-vb-psmc', 'recovery_saturated_fraction', '.0f', 100)} % "
+                    f"of the recovery)")
+        else:
+            txt += " (no strain feedback acts: v_c stays 0)"
+        why.append(txt)
     if not od_ps:
-        why.append(f"PSMC overshoots by {ev('psmc', 'recovery_overshoot_rad', '.2f', 180 / math.pi)} deg "
-                   f"after the spring-back ({ev('psmc', 'springback_max_joint_velocity_rad_s')} rad/s)")
+        why.append(f"PSMC passes its final angle by {ev('psmc', 'recovery_overshoot_rad', '.2f', deg)} deg with "
+                   f"{ev('psmc', 'recovery_oscillations', '.0f')} crossing(s) after the spring-back "
+                   f"({ev('psmc', 'springback_max_joint_velocity_rad_s')} rad/s)")
     if od_pd:
-        why.append(f"PD-sat does not overshoot here ({ev('pd-sat', 'recovery_overshoot_rad', '.2f', 180 / math.pi)}"
-                   f" deg, {ev('pd-sat', 'recovery_oscillations', '.0f')} crossings): the distance left "
-                   f"after the release is small for K_p/K_d at this torque limit")
+        why.append(f"PD-sat recovers from {ev('pd-sat', 'recovery_initial_error_rad', '.2f', deg)} deg without "
+                   f"passing its final angle by more than the band "
+                   f"({ev('pd-sat', 'recovery_overshoot_rad', '.2f', deg)} deg, "
+                   f"{ev('pd-sat', 'recovery_oscillations', '.0f')} crossings)")
     return _entry(
         claim, paper,
         f"overshoot / crossings: fl-vb-psmc {math.degrees(o_fl):.2f} deg / {n_fl:.0f}, psmc "
@@ -410,7 +434,12 @@ def paper_comparison(scen: dict, req, velocity_limit: float,
     feats = claim_features(params)
     out = []
     if "free_motion" in scen:
-        out += _free_motion_claims(scen, velocity_limit, tol, tip_lim, margin, feats, predicted_speed_ratio)
+        try:
+            resid_lim = req["residual_vibration_strain"]
+        except (KeyError, TypeError):
+            resid_lim = None
+        out += _free_motion_claims(scen, velocity_limit, tol, tip_lim, margin, feats, predicted_speed_ratio,
+                                   resid_lim)
     else:
         out += [_not_run("Free motion: the joint speed stays at V (Fig. 5)"),
                 _not_run("Tip error within 2 mm with deflection compensation (Fig. 4a)"),
@@ -423,7 +452,7 @@ def paper_comparison(scen: dict, req, velocity_limit: float,
             except (KeyError, TypeError, ValueError):
                 v_high = velocity_limit * 5.0 / 3.0
         out.append(_collision_speed_claim(scen, velocity_limit, tol, margin))
-        out.append(_force_claim(scen, margin))
+        out.append(_force_claim(scen, margin, velocity_limit))
         out += _strain_claims(scen, margin, velocity_limit, v_high)
         out.append(_recovery_claim(scen, band, velocity_limit))
     else:
@@ -443,12 +472,22 @@ def paper_comparison(scen: dict, req, velocity_limit: float,
         except (KeyError, TypeError):
             lim = None
         ok = o <= band and n == 0 and (lim is None or r <= lim)
-        why = (f"Overshoot {ev('fl-vb-psmc', 'recovery_overshoot_rad', '.2f', 180 / math.pi)} deg, "
-               f"{ev('fl-vb-psmc', 'recovery_oscillations', '.0f')} crossings, residual strain "
-               f"{ev('fl-vb-psmc', 'residual_vibration_strain')}: while the proxy sits on the velocity bound "
-               f"during the recovery, v_c is clipped with it (the strain feedback enters before the "
-               f"saturation, eq. 17), so the vibration excited at the turning point is damped only once the "
-               f"proxy leaves the bound.")
+        failed = []
+        if not o <= band:
+            failed.append(f"overshoot {ev('fl-vb-psmc', 'recovery_overshoot_rad', '.2f', 180 / math.pi)} deg > "
+                          f"{math.degrees(band):.2f} deg")
+        if not n == 0:
+            failed.append(f"{ev('fl-vb-psmc', 'recovery_oscillations', '.0f')} crossing(s)")
+        if lim is not None and not r <= lim:
+            failed.append(f"residual strain {ev('fl-vb-psmc', 'residual_vibration_strain')} > requirement "
+                          f"{lim:.3g}")
+        why = "Not met: " + ", ".join(failed) + (
+            ". While the proxy sits on the velocity bound during the recovery, v_c is clipped with it (the "
+            "strain feedback enters before the saturation, eq. 17), so the vibration excited at the "
+            "turning point is damped only once the proxy leaves the bound."
+            if feats["strain_feedback"] and math.isfinite(velocity_limit) else
+            (". The set has no strain feedback (K_s = 0) to damp the vibration the push excites."
+             if not feats["strain_feedback"] else "."))
         out.append(_entry(
             c7, "recovery from up to 144 deg error, overdamped and vibration-free",
             f"displaced {math.degrees(d):.0f} deg; overshoot {math.degrees(o):.2f} deg, {n:.0f} crossings, "
