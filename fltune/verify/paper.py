@@ -236,6 +236,11 @@ def _force_claim(scen, margin, velocity_limit):
                      + (f", which the shared collision torque limit "
                         f"{ev('fl-vb-psmc', 'torque_limit_nm')} N m holds against the load cell for both"
                         if same else ""))
+    v_app = _get(scen, "collision", "fl-vb-psmc", "max_pre_contact_velocity_rad_s")
+    if parts and v_app < velocity_limit:
+        parts.append(f"V never binds before the contact (fl-vb-psmc approaches at "
+                     f"{ev('fl-vb-psmc', 'max_pre_contact_velocity_rad_s')} rad/s, below V = "
+                     f"{velocity_limit:g} rad/s): the collision torque limit, not V, sets the impact speed")
     why = "In the model " + "; ".join(parts) + "." if parts else ""
     return _entry(
         claim, paper,
