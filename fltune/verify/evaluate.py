@@ -18,12 +18,13 @@ __all__ = ["free_motion_metrics", "collision_metrics", "free_joint_speed", "huma
 #: SimResult arrays kept for plots and the report.
 SERIES_FIELDS = ("t", "theta", "theta_dot", "theta_d", "tip_x", "tip_y", "tip_angle", "strain",
                  "strain_true", "torque_cmd", "torque_applied", "contact_force", "external_force",
-                 "proxy_angle", "v_c")
+                 "proxy_angle", "v_c", "contact_force_filtered", "contact_impulse")
 
 
 def series_of(res) -> dict[str, np.ndarray]:
     """The report's time series of a SimResult (float arrays)."""
-    return {k: np.asarray(getattr(res, k), dtype=float) for k in SERIES_FIELDS if hasattr(res, k)}
+    return {k: np.asarray(getattr(res, k), dtype=float) for k in SERIES_FIELDS
+            if getattr(res, k, None) is not None}
 
 
 def final_value(t, y, window_s: float = 0.5, t_end: float | None = None) -> float:
