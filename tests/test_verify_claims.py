@@ -51,7 +51,8 @@ def _scen():
                       "pd-sat": _coll_run(max_pre_contact_velocity_rad_s=5.3, recovery_overshoot_rad=0.1,
                                           recovery_oscillations=3)},
         "human_push": {"fl-vb-psmc": {"max_displacement_rad": 2.5, "recovery_overshoot_rad": 0.001,
-                                      "recovery_oscillations": 0, "residual_vibration_strain": 1e-6}},
+                                      "recovery_oscillations": 0, "residual_vibration_strain": 1e-6,
+                                      "max_recovery_velocity_rad_s": 3.0}},
     }
 
 

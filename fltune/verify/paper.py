@@ -106,17 +106,15 @@ def _lower_rule(margin: float) -> str:
     return f"reappears when 1 - A/B >= claim_margin = {margin:g}"
 
 
-def _free_motion_claims(scen, velocity_limit, tol, tip_lim, margin, feats, predicted_speed_ratio,
-                        resid_lim=None):
-    out = []
-    # Fig. 5: the joint speed stays at V when the reference asks for more
+def _fig5_claim(scen, velocity_limit, tol, predicted_speed_ratio):
+    """Fig. 5: the joint speed stays at V when the reference asks for more."""
     c5 = "Free motion: the joint speed stays at V when the reference asks for more (Fig. 5)"
     vd = _get(scen, "free_motion", "fl-vb-psmc", "max_demanded_velocity_rad_s")
     if not math.isfinite(velocity_limit):
-        out.append(_not_applicable(c5, "velocity constrained at V", "V = inf: no velocity bound"))
+        return _not_applicable(c5, "velocity constrained at V", "V = inf: no velocity bound")
     elif not vd > velocity_limit:
-        out.append(_not_applicable(c5, "velocity constrained at V",
-                                   f"the reference never asks for more than V ({vd:.3f} rad/s)"))
+        return _not_applicable(c5, "velocity constrained at V",
+                               f"the reference never asks for more than V ({vd:.3f} rad/s)")
     else:
         ev = _Evidence(scen, "free_motion")
         vlim = velocity_limit * (1.0 + tol)
@@ -135,19 +133,21 @@ def _free_motion_claims(scen, velocity_limit, tol, tip_lim, margin, feats, predi
             why += (f" Design predicts it from the linear rigid-joint coupling: a peak of "
                     f"{predicted_speed_ratio:.3g} V for a proxy velocity step "
                     f"(checks.joint_speed_peak_ratio_rigid); it depends on the joint inertia and on K_d.")
-        out.append(_entry(
+        return _entry(
             c5, f"velocity constrained at V = {velocity_limit:g} rad/s",
             f"max joint speed {v:.3f} rad/s (proxy {vp:.3f} rad/s; vb-psmc without strain feedback "
             f"{v_nosf:.3f} rad/s) for a demanded {vd:.3f} rad/s (V + {100 * tol:g} % = {vlim:.3f})",
             v <= vlim, why, paper_value=velocity_limit, fltune_value=v, margin=tol,
             rule="bound: reappears when max joint speed <= V (1 + velocity_tolerance)",
-            statistic="max |joint speed| in free motion, rad/s", evidence=ev))
+            statistic="max |joint speed| in free motion, rad/s", evidence=ev)
 
-    # Fig. 4a: tip error within 2 mm with deflection compensation, clearly more without
+
+def _fig4a_claim(scen, tip_lim, margin, feats):
+    """Fig. 4a: tip error within the requirement with deflection compensation, clearly more without."""
     c4 = "Tip error within 2 mm with deflection compensation, clearly more without (Fig. 4a)"
     if not feats["deflection_compensation"]:
-        out.append(_not_applicable(c4, "max error 2 mm with FL-VB-PSMC",
-                                   "the parameter set has no deflection compensation"))
+        return _not_applicable(c4, "max error 2 mm with FL-VB-PSMC",
+                               "the parameter set has no deflection compensation")
     else:
         ev = _Evidence(scen, "free_motion")
         e_fl = _get(scen, "free_motion", "fl-vb-psmc", "tip_error_max_m")
@@ -165,20 +165,22 @@ def _free_motion_claims(scen, velocity_limit, tol, tip_lim, margin, feats, predi
                   "without compensation the static part is only "
                   f"{100 * s_nd / e_nd if e_nd > 0 else math.nan:.0f} % of the max error; the rest, which "
                   "compensation does not remove, keeps the maximum within the margin"))
-        out.append(_entry(
+        return _entry(
             c4, "max error 2 mm with FL-VB-PSMC; a visible static gravity error without compensation",
             f"max tip error fl-vb-psmc {1e3 * e_fl:.3f} mm vs vb-psmc-no-deflection {1e3 * e_nd:.3f} mm "
             f"({100 * red:.0f} % lower; static {1e3 * s_fl:.3f} vs {1e3 * s_nd:.3f} mm; limit "
             f"{1e3 * tip_lim:g} mm)",
             ok, why, paper_value=0.002, fltune_value=e_fl, margin=margin,
             rule=f"max error <= tip_error_m and {_lower_rule(margin)} (A: with, B: without compensation)",
-            statistic="max tip error after settling, every hold, m", evidence=ev))
+            statistic="max tip error after settling, every hold, m", evidence=ev)
 
-    # Fig. 4b: vibration control suppresses oscillations
+
+def _fig4b_claim(scen, margin, feats, resid_lim):
+    """Fig. 4b: strain feedback suppresses the residual vibration."""
     c4b = "Strain feedback suppresses the residual vibration (Fig. 4b)"
     if not feats["strain_feedback"]:
-        out.append(_not_applicable(c4b, "oscillations suppressed with vibration control",
-                                   "the parameter set has no strain feedback (K_s = 0)"))
+        return _not_applicable(c4b, "oscillations suppressed with vibration control",
+                               "the parameter set has no strain feedback (K_s = 0)")
     else:
         ev = _Evidence(scen, "free_motion")
         r_fl = _get(scen, "free_motion", "fl-vb-psmc", "residual_vibration_strain")
@@ -190,14 +192,20 @@ def _free_motion_claims(scen, velocity_limit, tol, tip_lim, margin, feats, predi
                + (f"; both are below the residual-vibration requirement {resid_lim:.3g}: the steps leave "
                   f"little ringing to suppress." if resid_lim is not None and max(r_fl, r_vb) <= resid_lim
                   else "."))
-        out.append(_entry(
+        return _entry(
             c4b, "oscillations suppressed with vibration control, ringing without",
             f"residual strain amplitude fl-vb-psmc {r_fl:.3g}, vb-psmc (no strain feedback) {r_vb:.3g} "
             f"({100 * red:.0f} % lower)",
             red >= margin, why, paper_value=None, fltune_value=red, margin=margin,
             rule=_lower_rule(margin) + " (A: with, B: without strain feedback)",
-            statistic="residual strain half peak-to-peak after settling (detrended)", evidence=ev))
-    return out
+            statistic="residual strain half peak-to-peak after settling (detrended)", evidence=ev)
+
+
+def _free_motion_claims(scen, velocity_limit, tol, tip_lim, margin, feats, predicted_speed_ratio,
+                        resid_lim=None):
+    return [_fig5_claim(scen, velocity_limit, tol, predicted_speed_ratio),
+            _fig4a_claim(scen, tip_lim, margin, feats),
+            _fig4b_claim(scen, margin, feats, resid_lim)]
 
 
 def _force_claim(scen, margin, velocity_limit):
@@ -410,6 +418,42 @@ def _collision_speed_claim(scen, velocity_limit, tol, margin):
         statistic="max |joint speed| before the first contact, rad/s", evidence=ev)
 
 
+def _push_claim(scen, req, band, velocity_limit, feats):
+    """Fig. 7 region B: smooth, overdamped, vibration-free recovery from a large push."""
+    c7 = "Smooth, overdamped, vibration-free recovery from a large push (Fig. 7, region B)"
+    ev = _Evidence(scen, "human_push")
+    d = _get(scen, "human_push", "fl-vb-psmc", "max_displacement_rad")
+    o = _get(scen, "human_push", "fl-vb-psmc", "recovery_overshoot_rad")
+    n = _get(scen, "human_push", "fl-vb-psmc", "recovery_oscillations")
+    r = _get(scen, "human_push", "fl-vb-psmc", "residual_vibration_strain")
+    try:
+        lim = req["residual_vibration_strain"]
+    except (KeyError, TypeError):
+        lim = None
+    ok = o <= band and n == 0 and (lim is None or r <= lim)
+    failed = []
+    if not o <= band:
+        failed.append(f"overshoot {ev('fl-vb-psmc', 'recovery_overshoot_rad', '.2f', 180 / math.pi)} deg > "
+                      f"{math.degrees(band):.2f} deg")
+    if not n == 0:
+        failed.append(f"{ev('fl-vb-psmc', 'recovery_oscillations', '.0f')} crossing(s)")
+    if lim is not None and not r <= lim:
+        failed.append(f"residual strain {ev('fl-vb-psmc', 'residual_vibration_strain')} > requirement "
+                      f"{lim:.3g}")
+    why = ("Not met: " + ", ".join(failed) + f"; the recovery ran at up to "
+           f"{ev('fl-vb-psmc', 'max_recovery_velocity_rad_s')} rad/s (V = {velocity_limit:g} rad/s)"
+           + ("; the set has no strain feedback (K_s = 0) to damp the vibration the push excites."
+              if not feats["strain_feedback"] else "."))
+    return _entry(
+        c7, "recovery from up to 144 deg error, overdamped and vibration-free",
+        f"displaced {math.degrees(d):.0f} deg; overshoot {math.degrees(o):.2f} deg, {n:.0f} crossings, "
+        f"residual strain {r:.3g}",
+        ok, why, paper_value=math.radians(144.0), fltune_value=o, margin=band,
+        rule="overdamped: overshoot <= recovery_overshoot_rad, no crossing, residual strain <= "
+             "residual_vibration_strain",
+        statistic="overshoot after the large push's release, rad", evidence=ev)
+
+
 def paper_comparison(scen: dict, req, velocity_limit: float,
                      predicted_speed_ratio: float | None = None,
                      params: dict | None = None) -> list[dict[str, Any]]:
@@ -465,42 +509,6 @@ def paper_comparison(scen: dict, req, velocity_limit: float,
                   "Less link deformation (Fig. 6d)", "Lowering V lowers the link deformation (Fig. 6d)",
                   "Overdamped recovery after the release (Fig. 6a)"):
             out.append(_not_run(c))
-    c7 = "Smooth, overdamped, vibration-free recovery from a large push (Fig. 7, region B)"
-    if "human_push" in scen:
-        ev = _Evidence(scen, "human_push")
-        d = _get(scen, "human_push", "fl-vb-psmc", "max_displacement_rad")
-        o = _get(scen, "human_push", "fl-vb-psmc", "recovery_overshoot_rad")
-        n = _get(scen, "human_push", "fl-vb-psmc", "recovery_oscillations")
-        r = _get(scen, "human_push", "fl-vb-psmc", "residual_vibration_strain")
-        try:
-            lim = req["residual_vibration_strain"]
-        except (KeyError, TypeError):
-            lim = None
-        ok = o <= band and n == 0 and (lim is None or r <= lim)
-        failed = []
-        if not o <= band:
-            failed.append(f"overshoot {ev('fl-vb-psmc', 'recovery_overshoot_rad', '.2f', 180 / math.pi)} deg > "
-                          f"{math.degrees(band):.2f} deg")
-        if not n == 0:
-            failed.append(f"{ev('fl-vb-psmc', 'recovery_oscillations', '.0f')} crossing(s)")
-        if lim is not None and not r <= lim:
-            failed.append(f"residual strain {ev('fl-vb-psmc', 'residual_vibration_strain')} > requirement "
-                          f"{lim:.3g}")
-        why = "Not met: " + ", ".join(failed) + (
-            ". While the proxy sits on the velocity bound during the recovery, v_c is clipped with it (the "
-            "strain feedback enters before the saturation, eq. 17), so the vibration excited at the "
-            "turning point is damped only once the proxy leaves the bound."
-            if feats["strain_feedback"] and math.isfinite(velocity_limit) else
-            (". The set has no strain feedback (K_s = 0) to damp the vibration the push excites."
-             if not feats["strain_feedback"] else "."))
-        out.append(_entry(
-            c7, "recovery from up to 144 deg error, overdamped and vibration-free",
-            f"displaced {math.degrees(d):.0f} deg; overshoot {math.degrees(o):.2f} deg, {n:.0f} crossings, "
-            f"residual strain {r:.3g}",
-            ok, why, paper_value=math.radians(144.0), fltune_value=o, margin=band,
-            rule="overdamped: overshoot <= recovery_overshoot_rad, no crossing, residual strain <= "
-                 "residual_vibration_strain",
-            statistic="overshoot after the large push's release, rad", evidence=ev))
-    else:
-        out.append(_not_run("Overdamped recovery from a large push (Fig. 7)"))
+    out.append(_push_claim(scen, req, band, velocity_limit, feats) if "human_push" in scen
+               else _not_run("Overdamped recovery from a large push (Fig. 7)"))
     return out
