@@ -107,7 +107,7 @@ def test_corners_run_collision_and_push_and_every_sample_free_motion(robust_defa
         assert [r["perturbation"]["corner"] for r in runs] == [c["corner"] for c in corner_perturbations(_robot())]
     assert robust_default.definitions["robustness"]["corner_scenarios"] == ["collision", "human_push"]
     names = {x.name for x in robust_default.checks}
-    assert {"robustness.collision.max_joint_velocity_rad_s", "robustness.collision.recovery_overshoot_rad",
+    assert {"robustness.collision.max_free_joint_velocity_rad_s", "robustness.collision.recovery_overshoot_rad",
             "robustness.human_push.max_recovery_velocity_rad_s", "robustness.human_push.recovery_overshoot_rad",
             "robustness.human_push.residual_vibration_strain"} <= names
     # collision is not in the scenario list: no nominal collision check, no collision table

@@ -310,7 +310,7 @@ def check_groups_of(checks) -> list[dict]:
 #: robust requirement -> the robustness checks that judge it over the uncertainty
 ROBUST_REQUIREMENT_CHECKS = {
     "tip_error_m": ("robustness.tip_error_max_m",),
-    "max_joint_speed_rad_s": ("robustness.max_joint_velocity_rad_s", "robustness.collision.max_joint_velocity_rad_s",
+    "max_joint_speed_rad_s": ("robustness.max_joint_velocity_rad_s", "robustness.collision.max_free_joint_velocity_rad_s",
                               "robustness.human_push.max_recovery_velocity_rad_s"),
     "residual_vibration_strain": ("robustness.residual_vibration_strain",
                                   "robustness.human_push.residual_vibration_strain"),

@@ -256,7 +256,7 @@ def robustness_checks(worst: dict, req, final_error_limit_rad: float, corners: d
     corners = corners or {}
     co = corners.get("collision")
     if co:
-        add_max("robustness.collision.max_joint_velocity_rad_s", co, "max_free_joint_velocity_rad_s", vt,
+        add_max("robustness.collision.max_free_joint_velocity_rad_s", co, "max_free_joint_velocity_rad_s", vt,
                 "rad/s", "collision at every corner, approach and recovery; " + vdet, "max_joint_speed_rad_s")
         add_max("robustness.collision.recovery_overshoot_rad", co, "recovery_overshoot_rad",
                 req["recovery_overshoot_rad"], "rad", "collision at every corner, after the release",
