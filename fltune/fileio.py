@@ -16,7 +16,8 @@ from typing import Any
 
 from fltune.errors import InputError
 
-__all__ = ["read_yaml", "atomic_write_text", "atomic_write_bytes", "dump_yaml", "dump_json",
+__all__ = ["read_yaml", "read_yaml_with_nulls", "check_input_file", "read_text_bounded",
+           "MAX_YAML_BYTES", "atomic_write_text", "atomic_write_bytes", "dump_yaml", "dump_json",
            "canonical_hash", "to_plain", "nonfinite_from_text", "parse_float", "format_float"]
 
 #: Text spellings of non-finite numbers accepted in parameter/model/runtime files (case-insensitive,
@@ -105,28 +106,89 @@ def format_float(x: float) -> str:
     return repr(x)
 
 
-def read_yaml(path) -> dict[str, Any]:
-    """Parse a YAML mapping; raise :class:`InputError` naming the file on any problem."""
-    import yaml
+#: largest YAML/JSON input file read, bytes (a parameter set is ~50 kB, a model ~25 kB)
+MAX_YAML_BYTES = 8 * 1024 * 1024
 
-    p = Path(path)
+
+def check_input_file(path, max_bytes: int, what: str = "file") -> int:
+    """Refuse, before opening it, an input that is not a regular file or is too large.
+
+    A FIFO or a character device (``/dev/zero``) would block or never end; a directory cannot be
+    read. Returns the size in bytes.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    max_bytes : int
+        Size limit, bytes.
+    what : str
+        Noun for the message ("robot file", "log", ...).
+
+    Raises
+    ------
+    InputError
+        Missing, not a regular file, or larger than ``max_bytes``.
+    """
+    import stat
     try:
-        text = p.read_text(encoding="utf-8")
+        st = os.stat(path)
     except FileNotFoundError:
         raise InputError("file not found", source=str(path)) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read file ({exc.__class__.__name__}: {exc})", source=str(path)) from None
+    except (OSError, ValueError) as exc:
+        raise InputError(f"cannot read the {what} ({exc.__class__.__name__}: "
+                         f"{getattr(exc, 'strerror', None) or exc})", source=str(path)) from None
+    if not stat.S_ISREG(st.st_mode):
+        kind = ("a directory" if stat.S_ISDIR(st.st_mode) else "a FIFO (named pipe)"
+                if stat.S_ISFIFO(st.st_mode) else "a device" if stat.S_ISCHR(st.st_mode)
+                or stat.S_ISBLK(st.st_mode) else "a socket" if stat.S_ISSOCK(st.st_mode)
+                else "not a regular file")
+        raise InputError(f"must be a regular file, got {kind}", source=str(path))
+    if st.st_size > max_bytes:
+        raise InputError(f"is {st.st_size} bytes, larger than the limit for a {what} "
+                         f"({max_bytes} bytes)", source=str(path))
+    return int(st.st_size)
+
+
+def read_text_bounded(path, max_bytes: int, what: str = "file") -> str:
+    """UTF-8 text of a regular file of at most ``max_bytes`` (see :func:`check_input_file`)."""
+    check_input_file(path, max_bytes, what)
     try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise InputError(f"not valid YAML{where}: {problem}", source=str(path)) from None
+        with open(path, "rb") as fh:
+            raw = fh.read(max_bytes + 1)
+    except OSError as exc:
+        raise InputError(f"cannot read the {what} ({exc.__class__.__name__}: {exc.strerror or exc})",
+                         source=str(path)) from None
+    if len(raw) > max_bytes:
+        raise InputError(f"is larger than the limit for a {what} ({max_bytes} bytes)",
+                         source=str(path))
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(f"is not UTF-8 text (byte {exc.start}: {exc.reason})",
+                         source=str(path)) from None
+
+
+def read_yaml_with_nulls(path) -> tuple[dict[str, Any], list[str]]:
+    """:func:`read_yaml` plus the dotted paths written as an explicit null (see
+    :func:`fltune.yamlsafe.load_yaml_text`)."""
+    from fltune.yamlsafe import load_yaml_text
+
+    text = read_text_bounded(path, MAX_YAML_BYTES, "YAML file")
+    data, nulls = load_yaml_text(text, str(path))
     if not isinstance(data, dict):
         raise InputError(f"must be a YAML mapping at the top level, got {type(data).__name__}",
                          source=str(path))
-    return data
+    return data, nulls
+
+
+def read_yaml(path) -> dict[str, Any]:
+    """Parse a YAML mapping with the strict engineering-data rules of :mod:`fltune.yamlsafe`.
+
+    Only a regular file of at most :data:`MAX_YAML_BYTES` is read; duplicate keys, YAML 1.1 number
+    forms, deep nesting and alias bombs are refused. Raises :class:`InputError` naming the file (and
+    the field) on any problem.
+    """
+    return read_yaml_with_nulls(path)[0]
 
 
 def atomic_write_bytes(path, data: bytes) -> None:

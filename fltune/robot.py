@@ -30,6 +30,7 @@ from typing import Any
 
 from fltune.errors import InputError
 from fltune.fileio import format_float
+from fltune.limits import ROBOT_RANGES, range_problem, relative_problems
 
 __all__ = [
     "Section", "Link", "Payload", "Joint", "StrainGauge", "ControllerSpec", "PIDGains", "Robot",
@@ -298,84 +299,9 @@ def explicit_section(area_m2: float, second_moment_m4: float, outer_fiber_m: flo
 # units (numeric fields accept "12 mm", "70 GPa", "1 kHz", ...; plain numbers are SI)
 # ----------------------------------------------------------------------------------------------
 
-_PI = math.pi
-_UNITS: dict[str, dict[str, float]] = {
-    "length": {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "um": 1e-6, "µm": 1e-6, "km": 1e3, "in": 0.0254},
-    "mass": {"kg": 1.0, "g": 1e-3, "mg": 1e-6, "t": 1e3, "lb": 0.45359237},
-    "inertia": {"kg m^2": 1.0, "kg mm^2": 1e-6, "kg cm^2": 1e-4, "g cm^2": 1e-7, "g mm^2": 1e-9,
-                "g m^2": 1e-3},
-    "pressure": {"pa": 1.0, "kpa": 1e3, "mpa": 1e6, "gpa": 1e9, "n/m^2": 1.0, "n/mm^2": 1e6},
-    "density": {"kg/m^3": 1.0, "g/cm^3": 1e3, "kg/dm^3": 1e3, "g/mm^3": 1e6, "t/m^3": 1e3},
-    "area": {"m^2": 1.0, "mm^2": 1e-6, "cm^2": 1e-4},
-    "second_moment": {"m^4": 1.0, "mm^4": 1e-12, "cm^4": 1e-8},
-    "torque": {"n m": 1.0, "mn m": 1e-3, "n mm": 1e-3, "n cm": 1e-2},
-    "speed": {"rad/s": 1.0, "deg/s": _PI / 180.0, "rpm": 2 * _PI / 60.0, "rev/s": 2 * _PI},
-    "viscous": {"n m s/rad": 1.0, "mn m s/rad": 1e-3, "n m/(rad/s)": 1.0, "nms/rad": 1.0},
-    "time": {"s": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6, "min": 60.0},
-    "frequency": {"hz": 1.0, "khz": 1e3},  # no "MHz": lower-casing would confuse it with mHz
-    "angle": {"rad": 1.0, "mrad": 1e-3, "deg": _PI / 180.0, "°": _PI / 180.0},
-    "acceleration": {"m/s^2": 1.0, "g0": 9.80665, "mm/s^2": 1e-3},
-    "kp": {"n m/rad": 1.0},
-    "ki": {"n m/(rad s)": 1.0},
-    "kd": {"n m s/rad": 1.0},
-    "torque_constant": {"n m/a": 1.0, "mn m/a": 1e-3},
-}
-# case-sensitive pairs that the lower-casing would confuse: "mN m" (milli) vs "MN m" never used;
-# "Mpa" vs "mPa": only pressure has both, and mPa is meaningless for a modulus, so MPa wins.
-
-_NUMBER_RE = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
-
-
-def _normalise_unit(u: str) -> str:
-    u = u.strip().lower().replace("·", " ").replace("*", " ").replace("²", "^2").replace("³", "^3")
-    u = u.replace("⁴", "^4").replace("**", "^")
-    u = re.sub(r"\s+", " ", u)
-    u = re.sub(r"\bnm\b", "n m", u)           # "Nm" -> "N m"
-    u = re.sub(r"\bmnm\b", "mn m", u)         # "mNm" -> "mN m"
-    u = re.sub(r"\bnmm\b", "n mm", u)
-    u = re.sub(r"([a-zµ])([234])\b", r"\1^\2", u)   # m2 -> m^2, mm4 -> mm^4
-    u = u.replace(" / ", "/").replace("/ ", "/").replace(" /", "/")
-    return u
-
-
-def parse_quantity(text: str, kind: str) -> float:
-    """Parse a unit string such as ``"12 mm"`` or ``"70 GPa"`` into SI for quantity ``kind``.
-
-    Parameters
-    ----------
-    text : str
-        Number followed by an optional unit (no unit: SI).
-    kind : str
-        Key of the unit table (``"length"``, ``"mass"``, ``"pressure"``, ...).
-
-    Returns
-    -------
-    float
-        The value in SI. Raises ``ValueError`` when the text or the unit is not understood.
-
-    Examples
-    --------
-    >>> parse_quantity("12 mm", "length")
-    0.012
-    >>> parse_quantity("1 kHz", "frequency")
-    1000.0
-    """
-    s = text.strip()
-    low = s.lower()
-    if low in ("inf", ".inf", "+inf", "infinity", "+infinity", "+.inf"):
-        return _INF
-    m = _NUMBER_RE.match(s)
-    if not m:
-        raise ValueError(f"not a number with a unit: {text!r}")
-    value = float(m.group(1))
-    unit = m.group(2)
-    if not unit:
-        return value
-    table = _UNITS.get(kind, {})
-    key = _normalise_unit(unit)
-    if key not in table:
-        raise ValueError(f"unknown unit {unit!r}")
-    return value * table[key]
+# The grammar and the (case-sensitive) unit tables live in fltune.units; parse_quantity is kept
+# importable from here.
+from fltune.units import UNITS as _UNITS, parse_quantity  # noqa: E402
 
 
 # ----------------------------------------------------------------------------------------------
@@ -530,12 +456,7 @@ def _number(ctx: _Ctx, value: Any, path: str, q: _Q) -> float:
     if isinstance(value, bool) or value is None:
         raise bad
     if isinstance(value, str):
-        if not q.kind and not q.allow_inf:
-            try:
-                x = float(value.strip())
-            except ValueError:
-                raise bad from None
-        else:
+        if True:   # one grammar for every numeric string (fltune.units): no "1_000", no "nan"
             try:
                 x = parse_quantity(value, q.kind)
             except ValueError as exc:
@@ -570,6 +491,9 @@ def _number(ctx: _Ctx, value: Any, path: str, q: _Q) -> float:
         rng = f"at least {lo:g} {q.unit}" if math.isinf(hi) else f"between {lo:g} and {hi:g} {q.unit}"
         raise ctx.fail(path, f"must be {_article(q.noun)} {rng} "
                              f"(plausibility bound: check the unit), got {_fmt(value)}")
+    problem = range_problem(ROBOT_RANGES, path, x)   # the physical ranges table (fltune.limits)
+    if problem is not None:
+        raise ctx.fail(path, problem)
     return x
 
 
@@ -624,9 +548,23 @@ def _pair(ctx: _Ctx, value: Any, path: str, q: _Q) -> tuple[float, float]:
     return lo, hi
 
 
+#: longest free-text field accepted (name, description), characters
+MAX_TEXT_CHARS = 2000
+_BAD_TEXT_RE = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u2028\u2029\u202a-\u202e"
+                          "\u2066-\u2069\ud800-\udfff\ufeff]")
+
+
 def _string(ctx: _Ctx, value: Any, path: str) -> str:
     if not isinstance(value, str) or not value.strip():
         raise ctx.fail(path, f"must be a non-empty string, got {_fmt(value)}")
+    if len(value) > MAX_TEXT_CHARS:
+        raise ctx.fail(path, f"must be at most {MAX_TEXT_CHARS} characters, got {len(value)}")
+    bad = _BAD_TEXT_RE.search(value)
+    if bad is not None or (path == "name" and "\n" in value):
+        ch = bad.group(0) if bad is not None else "\n"
+        raise ctx.fail(path, f"must be printable text (no control, bidi-override or surrogate "
+                             f"characters{'; one line' if path == 'name' else ''}), got "
+                             f"U+{ord(ch):04X} at position {value.index(ch)}")
     return value
 
 
@@ -857,8 +795,13 @@ def _read_controller(ctx: _Ctx, value: Any) -> ControllerSpec:
                           time_constant_s=h, pid=pid, strain_gain=ks)
 
 
+_MAX_FREE_DEPTH = 32
+
+
 def _plain_copy(ctx: _Ctx, value: Any, path: str) -> Any:
     """Deep copy of a free YAML value (requirements); keys must be strings."""
+    if path.count(".") + path.count("[") > _MAX_FREE_DEPTH:   # cyclic or absurdly nested data
+        raise ctx.fail(path, f"nests deeper than {_MAX_FREE_DEPTH} levels (or refers to itself)")
     if isinstance(value, dict):
         out = {}
         for k, v in value.items():
@@ -921,6 +864,10 @@ def _check_derived(ctx: _Ctx, link: Link, payload: Payload, joint: Joint, gravit
     if not math.isfinite(total):
         raise ctx.fail("payload.mass", f"gives an infinite rigid inertia about the joint, "
                                        f"got {_fmt(payload.mass_kg)}")
+    for fld, msg in relative_problems(link_inertia, joint.hub_inertia_kg_m2 + reflected,
+                                      payload.mass_kg * L ** 2 + payload.inertia_kg_m2, total,
+                                      joint.viscous_friction_nm_s_rad):
+        raise ctx.fail(fld, msg)
     # small-deflection (linear Euler-Bernoulli) model: gravity sag at theta = 0 with the heaviest
     # payload, w_L = q L^4/(8 EI) + P L^3/(3 EI) (beam-reference.md, statics), must stay small
     m_max = payload.mass_range_kg[1] if payload.mass_range_kg is not None else payload.mass_kg
@@ -998,9 +945,13 @@ def load_robot(path) -> Robot:
     path : str or os.PathLike
         The robot file.
     """
-    from fltune.fileio import read_yaml
-    data = read_yaml(path)
-    return robot_from_dict(data, str(path))
+    from fltune.fileio import read_yaml_with_nulls
+    from fltune.yamlsafe import note_explicit_nulls
+    data, nulls = read_yaml_with_nulls(path)
+    robot = robot_from_dict(data, str(path))
+    note_explicit_nulls(str(path), nulls, "the default applies (under requirements: the "
+                                          "requirement is disabled)")
+    return robot
 
 
 # ----------------------------------------------------------------------------------------------

@@ -287,12 +287,13 @@ def test_unit_strings_in_a_file_equal_plain_si():
 
 
 def test_yaml_exponent_without_dot_is_read_as_a_number(tmp_path):
-    # PyYAML (YAML 1.1) reads 1e-7 (no dot) as a string; the loader still takes it as the number
+    # PyYAML (YAML 1.1) reads 1e-7 (no dot) as a string; fltune's strict loader reads it as the
+    # decimal number it is
     text = (RECIPES / "paper-al-beam.yaml").read_text().replace("inertia: 1.0e-7", "inertia: 1e-7")
     assert "inertia: 1e-7" in text
     p = tmp_path / "r.yaml"
     p.write_text(text)
-    assert isinstance(read_yaml(p)["payload"]["inertia"], str)
+    assert read_yaml(p)["payload"]["inertia"] == 1e-7
     assert load_robot(p).payload.inertia_kg_m2 == 1e-7
     assert load_robot(p) == load_robot(RECIPES / "paper-al-beam.yaml")
 
@@ -315,6 +316,6 @@ def test_every_schema_key_is_documented():
 def test_docstring_examples_run():
     import doctest
 
-    import fltune.robot
-    res = doctest.testmod(fltune.robot)
+    import fltune.units   # parse_quantity (re-exported by fltune.robot) lives there
+    res = doctest.testmod(fltune.units)
     assert res.attempted >= 2 and res.failed == 0
