@@ -1,6 +1,7 @@
 """Shared CLI helpers: error mapping to exit codes, output writing, shared options.
 
-Exit codes: 0 success, 1 a check failed (verify), 2 bad input or infeasible specification.
+Exit codes: 0 success, 1 a check failed (verify), 2 bad input or infeasible specification, 130
+interrupted (SIGINT or SIGTERM).
 Data goes to stdout, diagnostics and progress to stderr.
 """
 
@@ -13,7 +14,21 @@ import click
 
 from fltune.errors import FltuneError, InfeasibleError, InputError
 
-__all__ = ["handle_errors", "echo_err", "write_output", "ensure_output_dir"]
+__all__ = ["handle_errors", "echo_err", "write_output", "ensure_output_dir", "one_line",
+           "EXIT_INTERRUPTED", "MAX_ERROR_CHARS"]
+
+
+#: longest error line printed, characters (an error line is never longer than a screen)
+MAX_ERROR_CHARS = 600
+#: exit code of an interrupted command (SIGINT or SIGTERM), the shell convention 128 + SIGINT
+EXIT_INTERRUPTED = 130
+
+
+def one_line(message: str, limit: int = MAX_ERROR_CHARS) -> str:
+    """One printable line: newlines folded, lone surrogates escaped, at most ``limit`` characters."""
+    text = " ".join(str(message).split())
+    text = text.encode("utf-8", "backslashreplace").decode("utf-8")
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 class FltuneClickError(click.ClickException):
@@ -22,21 +37,93 @@ class FltuneClickError(click.ClickException):
     exit_code = 2
 
     def show(self, file=None):
-        click.echo(f"fltune: error: {self.format_message()}", err=True)
+        click.echo(f"fltune: error: {one_line(self.format_message())}", err=True)
+
+
+class _Terminated(BaseException):
+    """SIGTERM, raised in the main thread like KeyboardInterrupt for SIGINT."""
+
+
+def _raise_terminated(signum, frame):
+    raise _Terminated()
+
+
+def _install_sigterm():
+    import signal
+    import threading
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    try:
+        return signal.signal(signal.SIGTERM, _raise_terminated)
+    except (ValueError, OSError):   # pragma: no cover - not the main interpreter
+        return None
+
+
+def _restore_sigterm(previous) -> None:
+    import signal
+    if previous is not None:
+        try:
+            signal.signal(signal.SIGTERM, previous)
+        except (ValueError, OSError):  # pragma: no cover
+            pass
+
+
+def _interrupted(which: str):
+    click.echo(f"fltune: interrupted ({which}); outputs are written whole or not at all",
+               err=True)
+    return click.exceptions.Exit(EXIT_INTERRUPTED)
 
 
 def handle_errors(func):
-    """Decorator for command callbacks: InputError/InfeasibleError -> one line on stderr, exit 2."""
+    """Decorator for command callbacks: every failure is one line on stderr and an exit code.
+
+    - InputError/InfeasibleError (any FltuneError), OSError: exit 2;
+    - SIGINT (KeyboardInterrupt) and SIGTERM: exit 130 with one line;
+    - the last-resort guards RecursionError, MemoryError, OverflowError and UnicodeError: exit 2
+      with one line (their causes are refused by the input validation; these keep a missed case
+      from ever becoming a traceback);
+    - numpy/Python warnings raised by a command that then fails are dropped (the error line comes
+      alone); on success they are shown after the command.
+    """
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
+        import warnings
+        previous = _install_sigterm()
+        caught: list = []
+        ok = False
         try:
-            return func(*args, **kwargs)
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("default")
+                result = func(*args, **kwargs)
+            ok = True
+            return result
         except FltuneError as exc:   # InputError, InfeasibleError, ...
             raise FltuneClickError(str(exc)) from None
         except OSError as exc:       # an unwritable/unreadable path the command did not name itself
             where = f"{exc.filename}: " if exc.filename else ""
             raise FltuneClickError(f"{where}cannot write or read the file ({exc.strerror or exc})") \
                 from None
+        except KeyboardInterrupt:
+            raise _interrupted("SIGINT") from None
+        except _Terminated:
+            raise _interrupted("SIGTERM") from None
+        except RecursionError:
+            raise FltuneClickError("an input nests too deeply to be processed (limit the nesting "
+                                   "of the files given)") from None
+        except MemoryError:
+            raise FltuneClickError("ran out of memory: an input asks for more than this machine "
+                                   "has (check sizes, rates and limits in the files given)") from None
+        except OverflowError as exc:
+            raise FltuneClickError(f"a number overflowed ({exc}): an input value is out of any "
+                                   "physical range") from None
+        except UnicodeError as exc:
+            raise FltuneClickError(f"text that cannot be encoded or decoded ({exc.__class__.__name__}: "
+                                   f"{exc.reason}); use printable UTF-8 text") from None
+        finally:
+            _restore_sigterm(previous)
+            if ok:
+                for w in caught:
+                    warnings.showwarning(w.message, w.category, w.filename, w.lineno)
     return wrapper
 
 

@@ -75,8 +75,12 @@ def summary_lines(model) -> list[str]:
               "microstrain (1e-6 m/m).")
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False), default=None,
               help="Write fit plots (PNG) into this directory (created; only with logs).")
+@click.option("--accept-poor-fit", is_flag=True, help="Use a log fit that fails a quality gate "
+              "(R^2, confidence interval, physical range; see docs/identification.md) anyway, "
+              "with a warning. Without it such a fit is exit 2 and no model is written.")
 @handle_errors
-def command(robot_file, output, as_json, n_modes, strain_log, motor_log, microstrain, plots_dir):
+def command(robot_file, output, as_json, n_modes, strain_log, motor_log, microstrain, plots_dir,
+            accept_poor_fit=False):
     """Robot description (+ measured logs) -> modal model.
 
     Computes the exact Euler-Bernoulli modes of the link clamped at the hub with the payload at
@@ -93,12 +97,13 @@ def command(robot_file, output, as_json, n_modes, strain_log, motor_log, microst
     from fltune.model import build_model
     from fltune.robot import load_robot
 
+    _refuse_overwriting_inputs(output, robot_file, strain_log, motor_log)
     robot = load_robot(robot_file)
     model = build_model(robot, n_modes)
     report = None
     if strain_log or motor_log:
         model, report = _calibrate(robot, model, strain_log, motor_log, plots_dir, microstrain,
-                                   n_modes)
+                                   n_modes, accept_poor_fit)
     data = model.to_dict()
     if report is not None and "identification" not in data:
         from fltune.fileio import to_plain
@@ -120,6 +125,22 @@ def command(robot_file, output, as_json, n_modes, strain_log, motor_log, microst
         echo_err(f"\nwrote {output}")
 
 
+def _refuse_overwriting_inputs(output, *inputs) -> None:
+    """``-o`` must not name one of the command's inputs (a model would replace the robot file)."""
+    import os
+    from fltune.errors import InputError
+    if not output or not os.path.exists(output):
+        return
+    for path in inputs:
+        try:
+            same = path is not None and os.path.samefile(output, path)
+        except OSError:
+            same = False
+        if same:
+            raise InputError(f"is the input file {path}: refusing to replace an input with a model "
+                             "(choose another output name)", field="--output", source=str(output))
+
+
 def _report_lines(report) -> list[str]:
     try:
         from fltune.ident import report_lines
@@ -129,7 +150,8 @@ def _report_lines(report) -> list[str]:
     return [""] + list(lines) if lines else []
 
 
-def _calibrate(robot, model, strain_log, motor_log, plots_dir, microstrain, n_modes):
+def _calibrate(robot, model, strain_log, motor_log, plots_dir, microstrain, n_modes,
+               accept_poor_fit=False):
     from fltune.errors import FltuneError
     try:
         from fltune.ident import identify_from_logs
@@ -137,4 +159,5 @@ def _calibrate(robot, model, strain_log, motor_log, plots_dir, microstrain, n_mo
         raise FltuneError("calibration from logs is not available: fltune.ident.identify_from_logs "
                           "is missing from this installation") from None
     return identify_from_logs(robot, model, strain_log=strain_log, motor_log=motor_log,
-                              plots_dir=plots_dir, microstrain=microstrain, n_modes=n_modes)
+                              plots_dir=plots_dir, microstrain=microstrain, n_modes=n_modes,
+                              accept_poor_fit=accept_poor_fit)

@@ -77,7 +77,8 @@ def identify_from_logs(robot, model, *, strain_log=None, motor_log=None, plots_d
                        joint_held: bool = True, fit_modes: int | None = None,
                        motor_link_attached: bool = True, torque_hold: str = "zoh",
                        gravity_term: bool | None = None, update_inertia: bool = False,
-                       confidence: float = 0.95, strain_excitation: str = "ringdown"):
+                       confidence: float = 0.95, strain_excitation: str = "ringdown",
+                       accept_poor_fit: bool = False):
     """Calibrate ``model`` from a strain log and/or a motor log.
 
     Parameters
@@ -113,6 +114,10 @@ def identify_from_logs(robot, model, *, strain_log=None, motor_log=None, plots_d
     strain_excitation : {"ringdown", "ambient"}
         The strain log is a free decay after a tap/release (default) or a long record under
         continuous broadband excitation (see :mod:`fltune.ident.modal_fit`).
+
+    accept_poor_fit : bool
+        Use a fit that fails a quality gate (:mod:`fltune.ident.gates`) anyway, with a warning;
+        by default such a fit raises :class:`fltune.ident.gates.PoorFitError` (exit 2).
 
     Returns
     -------
@@ -211,6 +216,9 @@ def identify_from_logs(robot, model, *, strain_log=None, motor_log=None, plots_d
             warnings.append(f"motor log: fitted joint inertia {mfit.inertia_kg_m2:.4g} kg m^2 differs "
                             f"from the model's {j_model:.4g} kg m^2 by {100 * mis:+.1f} % "
                             f"(> {100 * MISMATCH_WARN:.0f} %); {_CAUSES_INERTIA}")
+        from fltune.ident.gates import enforce, motor_gates
+        enforce(motor_gates(mfit, j_model, j.viscous_friction_nm_s_rad, j.coulomb_friction_nm,
+                            mlog.source), accept_poor_fit, warnings)
         updates = {"viscous_friction_nm_s_rad": mfit.viscous_nm_s_rad,
                    "coulomb_friction_nm": mfit.coulomb_nm}
         if update_inertia:
@@ -253,6 +261,8 @@ def identify_from_logs(robot, model, *, strain_log=None, motor_log=None, plots_d
         boundary = "clamped" if joint_held else "pinned-hub"
         f_geo = ref_set[0].frequency_hz
         f_meas = sfit.modes[0].frequency_hz
+        from fltune.ident.gates import enforce, strain_gates
+        enforce(strain_gates(sfit, f_geo, slog.source), accept_poor_fit, warnings)
         ratio = (f_meas / f_geo) ** 2
         e_eff = link.youngs_modulus_pa * ratio
         # matching (calibrated frequencies = geometric * sqrt(ratio))

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import csv
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -51,6 +52,20 @@ MIN_STRAIN_SAMPLES = 100
 MIN_MOTOR_SAMPLES = 200
 CLIP_PERIOD_FRACTION = 0.08    # flat run at an extreme, as a fraction of the dominant period
 MIN_MOTOR_SPEED_RAD_S = 1e-3   # the joint must move for a friction/inertia fit
+#: largest log file read, bytes, and most samples (1e6 rows: 1000 s at 1 kHz, ~40 MB of CSV)
+MAX_LOG_BYTES = 128 * 1024 * 1024
+MAX_LOG_ROWS = 1_000_000
+#: sample rate range of a log, Hz: below 10 Hz no flexible mode is resolved (a time column in ms
+#: reads a 1 kHz log as 1 Hz); above 1 MHz is beyond any strain or encoder acquisition
+LOG_RATE_RANGE_HZ = (10.0, 1e6)
+#: largest magnitude accepted per column (SI; 1e3 rad is 160 turns). The strain bound is loose on
+#: purpose: a microstrain log read as m/m (values ~1e3) is a warning of identify, not an error, as
+#: frequencies and damping do not depend on the unit; 1e6 is corrupt data in either unit.
+COLUMN_MAGNITUDE_MAX = {"time": 1e9, "strain": 1e6, "angle": 1e3, "torque": 1e6, "current": 1e4}
+#: a sample farther than this many times the 1-99 % spread from the median is a spike
+SPIKE_SPREAD_FACTOR = 100.0
+_DECIMAL_RE = re.compile(r"^[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?$")
+_NONFINITE = {"inf", "infinity", "nan"}
 
 
 @dataclass(frozen=True)
@@ -144,54 +159,106 @@ def read_csv_columns(path, required: tuple[str, ...], optional: tuple[str, ...] 
         (the message names the file, the column and the line).
     """
     src = str(path)
-    p = Path(path)
+    from fltune.fileio import check_input_file
+    check_input_file(path, MAX_LOG_BYTES, "log")
     try:
-        text = p.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise InputError("file not found", source=src) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read file ({exc.__class__.__name__})", source=src) from None
-    rows = csv.reader(text.splitlines())
-    try:
-        header = next(rows)
-    except StopIteration:
-        raise InputError("empty file, expected a CSV header row such as 'time,strain'",
+        fh = open(path, "r", encoding="utf-8-sig", newline="")
+    except OSError as exc:
+        raise InputError(f"cannot read file ({exc.__class__.__name__}: {exc.strerror or exc})",
                          source=src) from None
-    names = [_norm(h) for h in header]
-    index = {}
-    for i, n in enumerate(names):
-        index.setdefault(n, i)
-    for col in required:
-        if col not in index:
-            raise InputError(f"missing column; the header has {', '.join(names) or 'nothing'}, "
-                             f"expected {', '.join(required + one_of[:1])}", field=col, source=src)
-    if one_of and not any(c in index for c in one_of):
-        raise InputError(f"missing column: need one of {' or '.join(one_of)}; the header has "
-                         f"{', '.join(names)}", field="/".join(one_of), source=src)
-    wanted = [c for c in required + optional + one_of if c in index]
-    data: dict[str, list[float]] = {c: [] for c in wanted}
-    for lineno, row in enumerate(rows, start=2):
-        if not row or all(not cell.strip() for cell in row):
-            continue  # blank line
-        if len(row) > len(header) and any(cell.strip() for cell in row[len(header):]):
-            # e.g. a decimal comma ("0,001,0,0002"): the values would be read shifted
-            raise InputError(f"{len(row)} values at line {lineno} but the header has "
-                             f"{len(header)} columns, got {','.join(row)[:80]!r} (decimal comma? "
-                             "use '.' for decimals and ',' between columns)", field="row",
-                             source=src)
-        for c in wanted:
-            j = index[c]
-            cell = row[j].strip() if j < len(row) else ""
-            try:
-                v = float(cell)
-            except ValueError:
-                raise InputError(f"not a number at line {lineno}, got {cell!r}", field=c,
-                                 source=src) from None
-            if not math.isfinite(v):
-                raise InputError(f"must be finite, got {cell} at line {lineno}", field=c,
+    with fh:
+        return _read_rows(fh, src, required, optional, one_of)
+
+
+def _read_rows(fh, src, required, optional, one_of) -> dict[str, np.ndarray]:
+    """Stream the CSV rows of an open file into float arrays (see :func:`read_csv_columns`)."""
+    from array import array
+
+    rows = csv.reader(fh, strict=True)
+    lineno = 1
+    try:
+        try:
+            header = next(rows)
+        except StopIteration:
+            raise InputError("empty file, expected a CSV header row such as 'time,strain'",
+                             source=src) from None
+        names = [_norm(h) for h in header]
+        index = {}
+        for i, n in enumerate(names):
+            index.setdefault(n, i)
+        for col in required:
+            if col not in index:
+                raise InputError(f"missing column; the header has {', '.join(names)[:200] or 'nothing'}"
+                                 f", expected {', '.join(required + one_of[:1])}", field=col,
                                  source=src)
-            data[c].append(v)
-    return {c: np.asarray(v, dtype=float) for c, v in data.items()}
+        if one_of and not any(c in index for c in one_of):
+            raise InputError(f"missing column: need one of {' or '.join(one_of)}; the header has "
+                             f"{', '.join(names)[:200]}", field="/".join(one_of), source=src)
+        wanted = [c for c in required + optional + one_of if c in index]
+        data = {c: array("d") for c in wanted}
+        n_rows = 0
+        for row in rows:
+            lineno = rows.line_num
+            if not row or all(not cell.strip() for cell in row):
+                continue  # blank line
+            n_rows += 1
+            if n_rows > MAX_LOG_ROWS:
+                raise InputError(f"more than {MAX_LOG_ROWS} samples (the limit of a log): "
+                                 "decimate or cut the log", field="row", source=src)
+            if len(row) > len(header) and any(cell.strip() for cell in row[len(header):]):
+                # e.g. a decimal comma ("0,001,0,0002"): the values would be read shifted
+                raise InputError(f"{len(row)} values at line {lineno} but the header has "
+                                 f"{len(header)} columns, got {','.join(row)[:80]!r} (decimal comma? "
+                                 "use '.' for decimals and ',' between columns)", field="row",
+                                 source=src)
+            for c in wanted:
+                j = index[c]
+                cell = row[j].strip() if j < len(row) else ""
+                if not _DECIMAL_RE.match(cell):
+                    shown = cell if len(cell) <= 40 else cell[:37] + "..."
+                    what = ("must be finite" if cell.lower().lstrip("+-") in _NONFINITE
+                            else "not a decimal number")
+                    raise InputError(f"{what} at line {lineno}, got {shown!r}", field=c,
+                                     source=src) from None
+                v = float(cell)
+                if not math.isfinite(v):
+                    raise InputError(f"must be finite, got {cell[:40]} at line {lineno}", field=c,
+                                     source=src)
+                data[c].append(v)
+    except csv.Error as exc:
+        raise InputError(f"malformed CSV at line {rows.line_num}: {exc} (an unterminated quote, a "
+                         f"NUL byte or a cell longer than {csv.field_size_limit()} characters)",
+                         field="row", source=src) from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"is not UTF-8 text (byte {exc.start}: {exc.reason})",
+                         source=src) from None
+    return {c: np.frombuffer(v, dtype=float).copy() if len(v) else np.zeros(0)
+            for c, v in data.items()}
+
+
+def _check_values(name: str, arr: np.ndarray, src: str, limit_key: str | None = None) -> None:
+    """Magnitudes within :data:`COLUMN_MAGNITUDE_MAX`; no isolated spike (robust spread test)."""
+    if arr.size == 0:
+        return
+    lim = COLUMN_MAGNITUDE_MAX.get(limit_key or name)
+    if lim is not None:
+        big = np.flatnonzero(np.abs(arr) > lim)
+        if big.size:
+            k = int(big[0])
+            raise InputError(f"|value| must be at most {lim:g} (SI), got {arr[k]:.6g} at line "
+                             f"{k + 2}: a unit mistake or a corrupt row", field=name, source=src)
+    if name == "time" or arr.size < 20:
+        return
+    med = float(np.median(arr))
+    p1, p99 = np.percentile(arr, [1.0, 99.0])
+    spread = float(p99 - p1)
+    if spread > 0:
+        far = np.flatnonzero(np.abs(arr - med) > SPIKE_SPREAD_FACTOR * spread)
+        if far.size:
+            k = int(far[0])
+            raise InputError(f"spike at line {k + 2}: {arr[k]:.6g} lies more than "
+                             f"{SPIKE_SPREAD_FACTOR:g}x the 1-99 % spread ({spread:.4g}) from the "
+                             "median: remove the corrupt row", field=name, source=src)
 
 
 def _check_time(t: np.ndarray, src: str, minimum: int, what: str) -> float:
@@ -207,6 +274,11 @@ def _check_time(t: np.ndarray, src: str, minimum: int, what: str) -> float:
                          f"at line {k + 3}",
                          field="time", source=src)
     h = float(np.median(dt))
+    lo, hi = LOG_RATE_RANGE_HZ
+    if not lo <= 1.0 / h <= hi:
+        raise InputError(f"the median time step {h:.6g} s gives a sample rate of {1.0 / h:.6g} Hz, "
+                         f"outside [{lo:g}, {hi:g}] Hz: the time column must be in seconds "
+                         "(is it in ms or in samples?)", field="time", source=src)
     dev = np.abs(dt - h) / h
     bad = np.flatnonzero(dev > TIME_TOLERANCE)
     if bad.size:
@@ -276,9 +348,11 @@ def strain_log_from_arrays(t, strain, source: str = "<arrays>", microstrain: boo
         if bad.size:
             raise InputError(f"must be finite, got {arr[bad[0]]} at line {bad[0] + 2}", field=name,
                              source=source)
+    _check_values("time", t, source)
     fs = _check_time(t, source, MIN_STRAIN_SAMPLES, "strain")
     if microstrain:
         y = y * 1e-6
+    _check_values("strain", y, source)
     _check_clipping(y, source, "strain")
     return StrainLog(t=t, strain=y, source=source, sample_rate_hz=fs)
 
@@ -353,6 +427,8 @@ def motor_log_from_arrays(t, angle, torque=None, current=None, robot=None,
         if bad.size:
             raise InputError(f"must be finite, got {arr[bad[0]]} at line {bad[0] + 2}", field=name,
                              source=source)
+    for name, arr in arrays:
+        _check_values(name, arr, source, "torque" if arr is tau else None)
     fs = _check_time(t, source, MIN_MOTOR_SAMPLES, "motor")
     speed = np.abs(np.diff(angle)) * fs
     if float(np.max(speed)) < MIN_MOTOR_SPEED_RAD_S:
@@ -362,6 +438,7 @@ def motor_log_from_arrays(t, angle, torque=None, current=None, robot=None,
     if float(np.ptp(tau)) == 0.0:
         raise InputError("constant torque: no excitation to fit inertia and friction",
                          field=torque_from, source=source)
+    _check_clipping(tau, source, torque_from)   # a drive at its current limit: flat-topped torque
     return MotorLog(t=t, angle=angle, torque=tau, torque_from=torque_from, source=source,
                     sample_rate_hz=fs, strain=eps)
 
