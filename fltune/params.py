@@ -25,7 +25,8 @@ from fltune.errors import InputError
 from fltune.fileio import _POS_INF_TEXT, nonfinite_from_text, parse_float
 
 __all__ = ["ControllerParams", "PARAMS_SCHEMA", "DEFLECTION_MODES", "DEFAULT_BAND_FACTOR",
-           "DEFAULT_HUMAN_BAND_HZ", "default_bandpass_edges", "parse_float", "load_params"]
+           "DEFAULT_HUMAN_BAND_HZ", "default_bandpass_edges", "parse_float", "load_params",
+           "validate_params", "FLOAT32_TINY", "SOS_EDGE_TOLERANCE", "sos_band_edges"]
 
 PARAMS_SCHEMA = "fltune-params/1"
 DEFLECTION_MODES = ("table", "first-order", "off")
@@ -77,18 +78,232 @@ def load_params(path) -> dict:
     for key in _REQUIRED_PARAMS_KEYS:
         if key not in data:
             raise InputError("missing (required in a parameter set)", field=key, source=str(path))
+    validate_params(data, str(path))
     return data
+
+
+#: smallest normal binary32 magnitude: a non-zero value below it is 0.0f or a denormal in a float build
+FLOAT32_TINY = float(np.finfo(np.float32).tiny)
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+#: relative tolerance between the SOS's own -3 dB edges / centre gain and the labels of the set
+SOS_EDGE_TOLERANCE = 0.03
+
+
+def validate_params(d: dict, source: str = "<params>") -> "ControllerParams":
+    """The one validation of a parameter set, shared by verify, export and design's output.
+
+    Everything :meth:`ControllerParams.from_design_dict` checks (types, signs, stable SOS, ...), and:
+
+    - every runtime number inside its physical range (:data:`fltune.limits.PARAMS_RANGES`: sample
+      rate 10 Hz - 100 kHz, gains, limits, gravity compensation, offsets, band edges), and
+      representable in binary32 (no overflow, no non-zero value that underflows to 0.0f or a
+      denormal): the C header carries both precisions;
+    - not all of kp, ki, kd zero (the joint would not be controlled);
+    - ``vbpsmc.time_constant`` at least one sample period;
+    - the redundant filter fields agree with the SOS that the runtime runs: ``filter.order`` an
+      integer equal to twice the number of sections; ``filter.low_hz``/``high_hz`` the SOS's own
+      -3 dB edges and ``center_hz`` their geometric mean, within :data:`SOS_EDGE_TOLERANCE`
+      (a set whose labels and SOS disagree is refused rather than judged on either);
+    - text that reaches generated files (``name``, ``model.name``, ``model.robot.name``,
+      ``filter.discretisation``, ``filter.method``) safe (:mod:`fltune.safetext`).
+
+    Parameters
+    ----------
+    d : dict
+        The parameter set (schema ``fltune-params/1``).
+    source : str
+        File name for messages.
+
+    Returns
+    -------
+    ControllerParams
+        The runtime constants of the set.
+
+    Raises
+    ------
+    InputError
+        The first problem, naming the file and the dotted key.
+    """
+    from fltune.limits import PARAMS_RANGES, range_problem
+
+    cp = ControllerParams.from_design_dict(d, source)
+    runtime = {
+        "sample_rate_hz": [cp.sample_rate_hz], "vbpsmc.kp": [cp.kp], "vbpsmc.ki": [cp.ki],
+        "vbpsmc.kd": [cp.kd], "vbpsmc.torque_limit": [cp.torque_limit_nm],
+        "vbpsmc.velocity_limit": [cp.velocity_limit_rad_s],
+        "vbpsmc.time_constant": [cp.time_constant_s], "strain_feedback.gain": [cp.strain_gain],
+        "gravity_compensation_nm": [cp.gravity_compensation_nm],
+        "actuator.peak_torque_nm": [cp.actuator_peak_torque_nm],
+        "deflection.coefficient_rad": [cp.deflection_coefficient_rad],
+        "deflection.table.theta_rad": list(cp.deflection_table_theta_rad),
+        "deflection.table.offset_rad": list(cp.deflection_table_offset_rad),
+        "filter.sos": [float(v) for v in cp.filter_sos.ravel()],
+    }
+    for key, values in runtime.items():
+        for x in values:
+            problem = range_problem(PARAMS_RANGES, key, x)
+            if problem is not None:
+                raise InputError(problem, field=key, source=source)
+            if math.isfinite(x) and x != 0.0 and not FLOAT32_TINY <= abs(x) <= FLOAT32_MAX:
+                raise InputError(f"{x!r} does not survive binary32 (float) precision (|x| must be "
+                                 f"0 or between {FLOAT32_TINY:.6g} and {FLOAT32_MAX:.6g}); the "
+                                 "firmware would run with 0.0f or a denormal", field=key,
+                                 source=source)
+    if cp.kp == 0.0 and cp.ki == 0.0 and cp.kd == 0.0:
+        raise InputError("kp, ki and kd are all zero: the joint would not be controlled",
+                         field="vbpsmc.kp", source=source)
+    if cp.time_constant_s * cp.sample_rate_hz < 1.0 - 1e-12:
+        raise InputError(f"must be at least one sample period ({1.0 / cp.sample_rate_hz:.6g} s), "
+                         f"got {cp.time_constant_s!r}", field="vbpsmc.time_constant", source=source)
+    _check_filter_labels(d, cp, source)
+    _check_texts(d, source)
+    return cp
+
+
+def _check_filter_labels(d: dict, cp: "ControllerParams", source: str) -> None:
+    """The redundant filter fields (order, edges, centre) must describe the SOS itself."""
+    filt = d.get("filter")
+    if filt is None:
+        return
+    if not isinstance(filt, dict):
+        raise InputError(f"must be a mapping, got {type(filt).__name__}", field="filter",
+                         source=source)
+    n_sec = int(cp.filter_sos.shape[0])
+    if "order" in filt and filt["order"] is not None:
+        order = filt["order"]
+        if isinstance(order, bool) or not isinstance(order, (int, float)) or \
+                (isinstance(order, float) and not order.is_integer()):
+            raise InputError(f"must be an integer (the band-pass order), got {order!r}",
+                             field="filter.order", source=source)
+        if n_sec and int(order) != 2 * n_sec:
+            raise InputError(f"must be twice the number of SOS sections ({2 * n_sec}), got "
+                             f"{int(order)}: the labels and filter.sos disagree", field="filter.order",
+                             source=source)
+    from fltune.limits import PARAMS_RANGES, range_problem
+    edges = {}
+    for key in ("low_hz", "high_hz", "center_hz"):
+        if filt.get(key) is None:
+            continue
+        x = parse_float(filt[key], f"filter.{key}", source)
+        problem = range_problem(PARAMS_RANGES, f"filter.{key}", x)
+        if problem is not None:
+            raise InputError(problem, field=f"filter.{key}", source=source)
+        edges[key] = x
+    if not n_sec or not edges:
+        return
+    fs = cp.sample_rate_hz
+    lo, hi = edges.get("low_hz"), edges.get("high_hz")
+    if lo is not None and hi is not None and not 0.0 < lo < hi < 0.5 * fs:
+        raise InputError(f"must satisfy 0 < low_hz < high_hz < Nyquist ({0.5 * fs:g} Hz), got "
+                         f"{lo!r} and {hi!r}", field="filter.low_hz", source=source)
+    if lo is not None and hi is not None and "center_hz" in edges:
+        c = edges["center_hz"]
+        if abs(c - math.sqrt(lo * hi)) > SOS_EDGE_TOLERANCE * math.sqrt(lo * hi):
+            raise InputError(f"must be the geometric mean of low_hz and high_hz "
+                             f"({math.sqrt(lo * hi):.6g} Hz), got {c!r}", field="filter.center_hz",
+                             source=source)
+    from scipy.signal import sosfreqz
+    peak_f = math.sqrt(lo * hi) if lo is not None and hi is not None else edges.get("center_hz")
+    for key, f, target in (("low_hz", lo, 2 ** -0.5), ("high_hz", hi, 2 ** -0.5),
+                           ("center_hz", peak_f, 1.0)):
+        if f is None or not 0.0 < f < 0.5 * fs:
+            continue
+        _, h = sosfreqz(cp.filter_sos, worN=[f], fs=fs)
+        g = float(abs(h[0]))
+        if not abs(g - target) <= SOS_EDGE_TOLERANCE * target:
+            what = "a -3 dB edge" if target < 1 else "the pass-band centre"
+            raise InputError(f"disagrees with filter.sos: the SOS's gain at {f:.6g} Hz is {g:.4g}, "
+                             f"not {target:.4g} ({what}); the runtime runs the SOS, so a set whose "
+                             "labels and SOS disagree is refused (regenerate it with fltune design)",
+                             field=f"filter.{key}", source=source)
+
+
+def sos_band_edges(sos, sample_rate_hz: float) -> tuple[float, float, float]:
+    """The -3 dB edges and the peak frequency of a band-pass SOS, Hz: what the runtime runs.
+
+    The magnitude of the digital response is scanned on a log grid up to Nyquist, the peak found,
+    and each crossing of ``peak / sqrt(2)`` refined by bisection (``scipy.optimize.brentq``).
+
+    Parameters
+    ----------
+    sos : array_like, shape (n, 6)
+        Sections, scipy order.
+    sample_rate_hz : float
+        Sample rate, Hz.
+
+    Returns
+    -------
+    (low_hz, high_hz, peak_hz) : tuple of float
+        ``low_hz`` is 0 for a response without a lower edge (low-pass), ``high_hz`` Nyquist for
+        one without an upper edge.
+    """
+    from scipy.optimize import brentq
+    from scipy.signal import sosfreqz
+
+    sos = np.asarray(sos, dtype=float)
+    nyq = 0.5 * float(sample_rate_hz)
+    f = np.logspace(math.log10(nyq * 1e-5), math.log10(nyq * 0.9999), 4000)
+
+    def mag(x):
+        return np.abs(sosfreqz(sos, worN=np.atleast_1d(x), fs=sample_rate_hz)[1])
+    g = mag(f)
+    k = int(np.argmax(g))
+    level = g[k] / math.sqrt(2.0)
+
+    def cross(i, j):
+        return float(brentq(lambda x: float(mag(x)[0]) - level, f[i], f[j], xtol=1e-12 * nyq))
+    below = np.flatnonzero(g[:k] < level)
+    lo = cross(below[-1], below[-1] + 1) if below.size else 0.0
+    above = np.flatnonzero(g[k:] < level)
+    hi = cross(k + above[0] - 1, k + above[0]) if above.size else nyq
+    return lo, hi, float(f[k])
+
+
+def _check_texts(d: dict, source: str) -> None:
+    from fltune.safetext import label_problem, name_problem
+
+    def get(path):
+        cur = d
+        for part in path.split("."):
+            if not isinstance(cur, dict) or part not in cur:
+                return None
+            cur = cur[part]
+        return cur
+    for path, rule in (("name", name_problem), ("model.name", name_problem),
+                       ("model.robot.name", name_problem),
+                       ("filter.discretisation", label_problem), ("filter.method", label_problem)):
+        v = get(path)
+        if v is None:
+            continue
+        if not isinstance(v, str):
+            raise InputError(f"must be a string, got {type(v).__name__}", field=path, source=source)
+        problem = rule(v)
+        if problem is not None:
+            raise InputError(problem, field=path, source=source)
 
 
 def _read_json_mapping(p, source: str) -> dict:
     """A JSON object from file ``p``, non-finite strings decoded; InputError naming the file."""
     import json
+    from fltune.fileio import MAX_YAML_BYTES, read_text_bounded
+
+    def pairs(items):
+        out = {}
+        for k, v in items:
+            if k in out:
+                raise InputError(f"duplicate key {k[:40]!r} in a JSON object: a key may appear once",
+                                 field=k[:40], source=source)
+            out[k] = v
+        return out
+    text = read_text_bounded(p, MAX_YAML_BYTES, "JSON file")
     try:
-        data = json.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError("file not found", source=source) from None
-    except (OSError, ValueError) as exc:
-        raise InputError(f"not valid JSON ({exc})", source=source) from None
+        data = json.loads(text, object_pairs_hook=pairs)
+    except RecursionError:
+        raise InputError("not readable JSON: nests too deeply", source=source) from None
+    except ValueError as exc:
+        if isinstance(exc, InputError):
+            raise
+        raise InputError(f"not valid JSON ({str(exc)[:200]})", source=source) from None
     if not isinstance(data, dict):
         raise InputError("must be a JSON object at the top level", source=source)
     return _decode_nonfinite(data)

@@ -548,10 +548,8 @@ def _pair(ctx: _Ctx, value: Any, path: str, q: _Q) -> tuple[float, float]:
     return lo, hi
 
 
-#: longest free-text field accepted (name, description), characters
+#: longest free-text field accepted (description), characters
 MAX_TEXT_CHARS = 2000
-_BAD_TEXT_RE = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u2028\u2029\u202a-\u202e"
-                          "\u2066-\u2069\ud800-\udfff\ufeff]")
 
 
 def _string(ctx: _Ctx, value: Any, path: str) -> str:
@@ -559,12 +557,10 @@ def _string(ctx: _Ctx, value: Any, path: str) -> str:
         raise ctx.fail(path, f"must be a non-empty string, got {_fmt(value)}")
     if len(value) > MAX_TEXT_CHARS:
         raise ctx.fail(path, f"must be at most {MAX_TEXT_CHARS} characters, got {len(value)}")
-    bad = _BAD_TEXT_RE.search(value)
-    if bad is not None or (path == "name" and "\n" in value):
-        ch = bad.group(0) if bad is not None else "\n"
-        raise ctx.fail(path, f"must be printable text (no control, bidi-override or surrogate "
-                             f"characters{'; one line' if path == 'name' else ''}), got "
-                             f"U+{ord(ch):04X} at position {value.index(ch)}")
+    from fltune.safetext import name_problem, text_problem   # names reach generated C comments
+    problem = name_problem(value) if path == "name" else text_problem(value)
+    if problem is not None:
+        raise ctx.fail(path, problem)
     return value
 
 

@@ -46,12 +46,13 @@ def test_params_and_design_reexport_the_same_functions():
 
 
 def test_load_params_json_decodes_nonfinite_strings(tmp_path):
-    from fltune.params import PARAMS_SCHEMA, load_params
+    # the JSON decoding of load_params (load_params itself then validates a complete set)
+    from fltune.params import PARAMS_SCHEMA, _read_json_mapping
     d = {"schema": PARAMS_SCHEMA, "sample_rate_hz": 1000.0, "filter": {}, "strain_feedback": {},
          "vbpsmc": {"torque_limit": "inf", "velocity_limit": ".inf", "x": ["-inf", "nan", "name"]},
          "gravity_compensation_nm": 0.0, "actuator": {}, "model": {}}
     p = tmp_path / "p.json"
     p.write_text(json.dumps(d), encoding="utf-8")
-    v = load_params(p)["vbpsmc"]
+    v = _read_json_mapping(p, str(p))["vbpsmc"]
     assert v["torque_limit"] == math.inf and v["velocity_limit"] == math.inf
     assert v["x"][0] == -math.inf and math.isnan(v["x"][1]) and v["x"][2] == "name"

@@ -41,10 +41,19 @@ def payload_masses(robot) -> list[float]:
 
 
 def _bandpass(params: dict):
+    """The band-pass the runtime runs: the SOS, with its own -3 dB edges (not the file's labels)."""
     from fltune.filters import BandPass
+    from fltune.params import sos_band_edges
     f = params["filter"]
-    return BandPass(float(f["low_hz"]), float(f["high_hz"]), float(f["center_hz"]), int(f["order"]),
-                    float(params["sample_rate_hz"]), np.asarray(f["sos"], dtype=float))
+    sos = np.asarray(f["sos"], dtype=float)
+    fs = float(params["sample_rate_hz"])
+    lo, hi, _ = sos_band_edges(sos, fs)
+    return BandPass(lo, hi, math.sqrt(lo * hi), 2 * int(sos.shape[0]), fs, sos)
+
+
+def _sos_edges(params: dict) -> tuple[float, float]:
+    bp = _bandpass(params)
+    return bp.low_hz, bp.high_hz
 
 
 def _oscillatory(poles: np.ndarray, T: float):
@@ -164,8 +173,8 @@ def linear_checks(models: list, params: dict, req) -> tuple[dict[str, Any], list
                 f"first flexible mode with K_s = {ks:g}, worst: {fmt(worst1)} "
                 f"(open loop {worst1['first_mode_damping_ratio_open']:.4f})")
         checks.append(check_true("linear.filter_band_contains_first_mode", all(c["in_band"] for c in cases),
-                                 "band {:.3g}-{:.3g} Hz; first mode (K_s = 0): ".format(
-                                     params["filter"]["low_hz"], params["filter"]["high_hz"])
+                                 "band {:.3g}-{:.3g} Hz (-3 dB edges of filter.sos); first mode "
+                                 "(K_s = 0): ".format(*_sos_edges(params))
                                  + ", ".join(f"{c['first_mode_open_hz']:.3f} Hz ({fmt(c)})" for c in cases)))
         wsm = min(cases, key=lambda c: c["strain_margins"]["gm_db"])
         add_min("linear.strain_gain_margin_db", wsm["strain_margins"]["gm_db"],
