@@ -1,0 +1,104 @@
+"""Hard inputs that need a real process (issue 14): FIFOs, devices and directories as input files
+(refused before any read: no hang), and SIGINT/SIGTERM (exit 130, one line, no output written).
+
+Each case runs ``python -m fltune`` in a subprocess with a timeout, so a hang fails the test instead
+of stalling the suite.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+PAPER = REPO / "fltune" / "recipes" / "paper-al-beam.yaml"
+TIMEOUT_S = 60
+
+
+def _env():
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(REPO) + os.pathsep + env.get("PYTHONPATH", "")
+    env.setdefault("OPENBLAS_NUM_THREADS", "1")
+    return env
+
+
+def _cmd(*args):
+    return [sys.executable, "-c", "from fltune.cli.main import main; main()", *map(str, args)]
+
+
+def _run(*args):
+    return subprocess.run(_cmd(*args), capture_output=True, text=True, timeout=TIMEOUT_S,
+                          env=_env())
+
+
+def _assert_one_error(res, *needles):
+    assert res.returncode == 2, (res.returncode, res.stderr)
+    assert "Traceback" not in res.stderr
+    lines = [ln for ln in res.stderr.splitlines() if ln.startswith("fltune: error:")]
+    assert len(lines) == 1, res.stderr
+    for n in needles:
+        assert n in lines[0], (n, lines[0])
+
+
+@pytest.fixture
+def fifo(tmp_path):
+    p = tmp_path / "pipe.yaml"
+    os.mkfifo(p)
+    return p
+
+
+@pytest.mark.parametrize("role", ["robot", "motor-log", "strain-log", "params"])
+def test_fifo_as_input_is_refused_without_reading(tmp_path, fifo, role):
+    out = tmp_path / "out.yaml"
+    if role == "robot":
+        res = _run("identify", fifo, "-o", out)
+    elif role == "params":
+        res = _run("export", fifo, "--format", "yaml", "-o", out)
+    else:
+        res = _run("identify", PAPER, f"--{role}", fifo, "-o", out)
+    _assert_one_error(res, str(fifo), "FIFO")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("role", ["robot", "motor-log"])
+def test_dev_zero_and_directories_are_refused(tmp_path, role):
+    out = tmp_path / "out.yaml"
+    for bad, word in (("/dev/zero", "device"), (str(tmp_path), "directory")):
+        if role == "robot":
+            res = _run("identify", bad, "-o", out)
+        else:
+            res = _run("identify", PAPER, "--motor-log", bad, "-o", out)
+        if res.returncode == 2 and "Invalid value" in res.stderr:   # click refuses dirs itself
+            continue
+        _assert_one_error(res, bad, word)
+        assert not out.exists()
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_interrupt_exits_130_with_one_line_and_no_output(tmp_path, sig):
+    out = tmp_path / "model.yaml"
+    model = tmp_path / "m.yaml"
+    r = _run("identify", PAPER, "-o", model)
+    assert r.returncode == 0, r.stderr
+    proc = subprocess.Popen(_cmd("design", model, "-o", out), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=_env())
+    time.sleep(2.5)     # inside the design (imports done, solving)
+    proc.send_signal(sig)
+    try:
+        _, err = proc.communicate(timeout=TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        raise
+    if proc.returncode == 0:
+        pytest.skip("design finished before the signal (machine too fast)")
+    assert proc.returncode == 130, (proc.returncode, err)
+    assert "Traceback" not in err
+    lines = [ln for ln in err.splitlines() if ln.startswith("fltune: interrupted")]
+    assert len(lines) == 1, err
+    assert not out.exists()
