@@ -16,7 +16,7 @@ from typing import Any
 
 from fltune.errors import InputError
 
-__all__ = ["read_yaml", "read_yaml_with_nulls", "check_input_file", "read_text_bounded",
+__all__ = ["read_yaml", "read_yaml_with_nulls", "atomic_write_files", "check_input_file", "read_text_bounded",
            "MAX_YAML_BYTES", "atomic_write_text", "atomic_write_bytes", "dump_yaml", "dump_json",
            "canonical_hash", "to_plain", "nonfinite_from_text", "parse_float", "format_float"]
 
@@ -194,22 +194,77 @@ def read_yaml(path) -> dict[str, Any]:
 def atomic_write_bytes(path, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file + rename (never a half-written file).
 
-    An ``OSError`` (unwritable directory, disk full, ...) names ``path``, not the temporary file.
+    An existing file keeps its permission bits (mode); a new file gets ``0666 & ~umask``. An
+    ``OSError`` (unwritable directory, disk full, ...) names ``path``, not the temporary file.
     """
     p = Path(path)
     tmp = None
     try:
-        p.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp creates 0600; give the usual permissions
+        tmp = _stage(p, data)
         os.replace(tmp, p)
         tmp = None
     except OSError as exc:
         raise OSError(exc.errno, exc.strerror, str(p)) from None
     finally:
         if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except FileNotFoundError:
+                pass
+
+
+def _stage(p: Path, data: bytes) -> str:
+    """Write ``data`` to a temporary sibling of ``p`` (flushed to disk) and return its name."""
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        try:
+            mode = os.stat(p).st_mode & 0o7777     # an overwritten file keeps its mode
+        except FileNotFoundError:
+            mode = 0o666 & ~_umask()               # mkstemp creates 0600; give the usual permissions
+        os.chmod(tmp, mode)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    return tmp
+
+
+def atomic_write_files(files: dict) -> None:
+    """Write several files as a set: every file is staged (written and flushed) first, and only
+    when all are staged are they renamed into place, so a full disk or an interrupt while writing
+    leaves the previous set untouched (nothing is renamed).
+
+    Parameters
+    ----------
+    files : dict of path -> str or bytes
+        Text is written as UTF-8.
+
+    Raises
+    ------
+    OSError
+        Naming the file that could not be staged; no target is changed then.
+    """
+    staged: list[tuple[str, Path]] = []
+    try:
+        for path, data in files.items():
+            p = Path(path)
+            raw = data.encode("utf-8") if isinstance(data, str) else bytes(data)
+            try:
+                staged.append((_stage(p, raw), p))
+            except OSError as exc:
+                raise OSError(exc.errno, exc.strerror, str(p)) from None
+        for tmp, p in staged:
+            os.replace(tmp, p)
+        staged = []
+    finally:
+        for tmp, _ in staged:
             try:
                 os.unlink(tmp)
             except FileNotFoundError:

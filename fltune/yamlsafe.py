@@ -52,13 +52,14 @@ _TAG_STR = "tag:yaml.org,2002:str"
 _TAG_MERGE = "tag:yaml.org,2002:merge"
 
 _INT_RE = re.compile(r"^[-+]?(?:0|[1-9][0-9]*)$")
-_FLOAT_RE = re.compile(r"^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
+_FLOAT_RE = re.compile(r"^(?:[-+]?(?:\.[0-9]+|(?:0|[1-9][0-9]*)(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
                        r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$")
 _BOOL_RE = re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$")
 _NULL_RE = re.compile(r"^(?:~|null|Null|NULL|)$")
 #: what YAML 1.1 would have read as a number but fltune does not
 _YAML11_NUMBER_RE = re.compile(
-    r"^[-+]?(?:0[xX][0-9a-fA-F_]+|0[oO]?[0-7_]+|0[bB][01_]+"            # hex, octal, binary
+    r"^[-+]?(?:0[xX][0-9a-fA-F_]+|0[oO][0-7_]+|0[bB][01_]+"             # hex, octal, binary
+    r"|0[0-9_]+(?:\.[0-9_]*)?(?:[eE][-+]?[0-9]+)?"                       # leading zero: 017 (octal)
     r"|[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?"                      # sexagesimal 1:30
     r"|[0-9][0-9_]*_[0-9_]*(?:\.[0-9_]*)?(?:[eE][-+]?[0-9]+)?)$")       # 1_000
 _YAML11_BOOL_RE = re.compile(r"^(?:yes|Yes|YES|no|No|NO|on|On|ON|off|Off|OFF)$")
@@ -202,8 +203,9 @@ class _Checker:
             return
         if _YAML11_NUMBER_RE.match(v):
             raise self.fail(path, f"must be a decimal number (e.g. 90, -0.5, 1.5e3), got {v!r}: "
-                                  "YAML 1.1 forms (sexagesimal 1:30, hex 0x1F, octal 017, binary, "
-                                  "1_000) are not read as numbers; quote it if it is text")
+                                  "YAML 1.1 forms (sexagesimal 1:30, hex 0x1F, octal 017 or any "
+                                  "leading zero, binary, 1_000) are not read as numbers; quote it "
+                                  "if it is text")
         if _YAML11_BOOL_RE.match(v):
             raise self.fail(path, f"got {v!r}, a YAML 1.1 boolean: write true or false (or quote "
                                   "it if it is text)")

@@ -314,3 +314,21 @@ def test_identify_refuses_to_overwrite_its_input(tmp_path):
     before = r.read_bytes()
     line = assert_refused(["identify", r, "-o", r], r, ("--output",), [r])
     assert r.read_bytes() == before and "input" in line
+
+
+@pytest.mark.parametrize("stretch", [0.3, 3.0])
+def test_strain_log_failing_the_frequency_gate_does_not_rewrite_the_model(tmp_path, stretch):
+    h, d = _read(RINGDOWN)
+    d[:, h.index("time")] *= stretch          # the measured mode 1/stretch x the geometric one
+    log = _write_log(tmp_path / "log.csv", h, d)
+    _identify_refused(tmp_path, log, "--strain-log", ("strain.frequency_ratio",))
+
+
+def test_json_params_with_duplicate_keys_are_refused(params, tmp_path):
+    import json
+    text = json.dumps(params)
+    text = text.replace('"vbpsmc": {', '"vbpsmc": {"kp": 1.0, ', 1)
+    p = tmp_path / "p.json"
+    p.write_text(text)
+    assert_refused(["export", p, "--format", "yaml", "-o", tmp_path / "o.yaml"], p, ("kp",),
+                   [tmp_path / "o.yaml"])

@@ -102,3 +102,27 @@ def test_interrupt_exits_130_with_one_line_and_no_output(tmp_path, sig):
     lines = [ln for ln in err.splitlines() if ln.startswith("fltune: interrupted")]
     assert len(lines) == 1, err
     assert not out.exists()
+
+
+MEMORY_LIMIT_BYTES = 3 * 1024 ** 3
+
+
+def _limit_memory():   # runs in the child before exec
+    import resource
+    resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT_BYTES, MEMORY_LIMIT_BYTES))
+
+
+@pytest.mark.parametrize("edit", [
+    ("velocity_limit: 3.0", "velocity_limit: 1e-6"), ("velocity_limit: 3.0", "velocity_limit: 1e-300"),
+    ("sample_rate: 1000 ", "sample_rate: 0.001 "), ("rotor_inertia: 1.81e-5", "rotor_inertia: 1e300"),
+])
+def test_runaway_resources_are_refused_under_a_memory_limit(tmp_path, edit):
+    text = PAPER.read_text()
+    assert edit[0] in text
+    robot = tmp_path / "r.yaml"
+    robot.write_text(text.replace(edit[0], edit[1]))
+    out = tmp_path / "p.yaml"
+    res = subprocess.run(_cmd("identify", robot, "-o", out), capture_output=True, text=True,
+                         timeout=TIMEOUT_S, env=_env(), preexec_fn=_limit_memory)
+    _assert_one_error(res, str(robot), edit[1].split(":")[0].strip())
+    assert not out.exists()

@@ -242,7 +242,8 @@ def test_unit_prefixes_read_exactly(tmp_path):
 
 @SETTINGS
 @given(where=st.sampled_from(NUMERIC_PATHS),
-       lit=st.sampled_from(["1:30", "0x1F", "0o17", "017", "0b101", "1_000", "190:20:30.15",
+       lit=st.sampled_from(["1:30", "0x1F", "0o17", "017", "0017", "01.5", "0b101", "1_000",
+                            "190:20:30.15",
                             "yes", "no", "on", "off", "ON", "Off"]))
 def test_yaml11_number_forms_are_refused(tmp_path_factory, where, lit):
     tmp = tmp_path_factory.mktemp("yaml11")
