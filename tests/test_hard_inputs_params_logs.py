@@ -19,6 +19,7 @@ from __future__ import annotations
 import copy
 import csv
 import math
+import os
 import time
 from pathlib import Path
 
@@ -37,7 +38,9 @@ PAPER = RECIPES / "paper-al-beam.yaml"
 MOTOR_LOG = RECIPES / "logs" / "paper-al-beam-motor.csv"
 RINGDOWN = RECIPES / "logs" / "paper-al-beam-ringdown.csv"
 CASE_SECONDS = 20.0
-SETTINGS = settings(max_examples=12, deadline=None, derandomize=True,
+#: examples per property in the default run; FLTUNE_FUZZ_EXAMPLES=500 for a long run
+SETTINGS = settings(max_examples=int(os.environ.get("FLTUNE_FUZZ_EXAMPLES", 0)) or 12,
+                    deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.function_scoped_fixture,
                                            HealthCheck.too_slow])
 

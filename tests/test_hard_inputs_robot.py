@@ -11,6 +11,7 @@ each case fails at load time, so the module runs in a few seconds.
 from __future__ import annotations
 
 import math
+import os
 import time
 from pathlib import Path
 
@@ -27,7 +28,9 @@ RECIPES = Path(__file__).resolve().parents[1] / "fltune" / "recipes"
 PAPER = RECIPES / "paper-al-beam.yaml"
 BASE = yaml.safe_load(PAPER.read_text())
 CASE_SECONDS = 10.0
-SETTINGS = settings(max_examples=15, deadline=None, derandomize=True,
+#: examples per property in the default run; FLTUNE_FUZZ_EXAMPLES=500 for a long run
+SETTINGS = settings(max_examples=int(os.environ.get("FLTUNE_FUZZ_EXAMPLES", 0)) or 15,
+                    deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.function_scoped_fixture,
                                            HealthCheck.too_slow])
 
