@@ -335,3 +335,32 @@ def test_json_params_with_duplicate_keys_are_refused(params, tmp_path):
     p.write_text(text)
     assert_refused(["export", p, "--format", "yaml", "-o", tmp_path / "o.yaml"], p, ("kp",),
                    [tmp_path / "o.yaml"])
+
+
+YAML_HOSTILE_NAME = "a: b # c {y} [z] 'q' - & *x !tag %p @at |pipe >gt, yes 0x1F 1:30 ~ null"
+
+
+@pytest.mark.parametrize("fmt", ["yaml", "json", "ros2"])
+def test_yaml_json_ros2_outputs_keep_hostile_names_as_data(params, tmp_path, fmt):
+    """Text allowed in a name (YAML/JSON syntax characters included) reloads as exactly that
+    string from every data output: nothing is interpreted."""
+    import json
+    d = copy.deepcopy(params)
+    d["model"]["robot"]["name"] = YAML_HOSTILE_NAME
+    p = _write(tmp_path, d)
+    out = tmp_path / f"o.{fmt}"
+    res, _ = run(["export", p, "--format", fmt, "-o", out])
+    assert res.exit_code == 0, res.stderr
+    text = out.read_text()
+    data = json.loads(text) if fmt == "json" else yaml.safe_load(text)
+
+    def values(o):
+        if isinstance(o, dict):
+            for v in o.values():
+                yield from values(v)
+        elif isinstance(o, list):
+            for v in o:
+                yield from values(v)
+        else:
+            yield o
+    assert YAML_HOSTILE_NAME in set(v for v in values(data) if isinstance(v, str))
