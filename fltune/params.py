@@ -304,17 +304,30 @@ def _read_json_mapping(p, source: str) -> dict:
         if isinstance(exc, InputError):
             raise
         raise InputError(f"not valid JSON ({str(exc)[:200]})", source=source) from None
+    try:
+        decoded = _decode_nonfinite(data) if isinstance(data, dict) else data
+    except InputError as exc:
+        raise InputError(exc.detail, source=source) from None
     if not isinstance(data, dict):
         raise InputError("must be a JSON object at the top level", source=source)
-    return _decode_nonfinite(data)
+    return decoded
 
 
-def _decode_nonfinite(o):
-    """Copy of a JSON tree with the non-finite strings (``"inf"``, ``"-inf"``, ``"nan"``, ...) as floats."""
+def _decode_nonfinite(o, _depth: int = 0):
+    """Copy of a JSON tree with the non-finite strings (``"inf"``, ``"-inf"``, ``"nan"``, ...) as floats.
+
+    Raises InputError for nesting deeper than the YAML reader allows or a lone surrogate in a
+    string (JSON's ``"\\ud800"``), as :mod:`fltune.yamlsafe` does for YAML.
+    """
+    from fltune.yamlsafe import MAX_DEPTH
+    if _depth > MAX_DEPTH:
+        raise InputError(f"nests deeper than {MAX_DEPTH} levels")
     if isinstance(o, dict):
-        return {k: _decode_nonfinite(v) for k, v in o.items()}
+        return {k: _decode_nonfinite(v, _depth + 1) for k, v in o.items()}
     if isinstance(o, list):
-        return [_decode_nonfinite(v) for v in o]
+        return [_decode_nonfinite(v, _depth + 1) for v in o]
+    if isinstance(o, str) and any("\ud800" <= ch <= "\udfff" for ch in o):
+        raise InputError(f"contains a lone UTF-16 surrogate: {o[:40].encode('utf-8', 'backslashreplace').decode()!r}")
     x = nonfinite_from_text(o)
     return o if x is None else x
 

@@ -364,3 +364,19 @@ def test_yaml_json_ros2_outputs_keep_hostile_names_as_data(params, tmp_path, fmt
         else:
             yield o
     assert YAML_HOSTILE_NAME in set(v for v in values(data) if isinstance(v, str))
+
+
+def test_json_params_with_surrogates_or_deep_nesting_are_refused(params, tmp_path):
+    import json
+    for i, text in enumerate([json.dumps(params).replace('"schema"', '"x": "\\ud800", "schema"', 1),
+                              json.dumps(params)[:-1] + ', "deep": ' + "[" * 500 + "]" * 500 + "}"]):
+        p = tmp_path / f"p{i}.json"
+        p.write_text(text)
+        assert_refused(["export", p, "--format", "yaml", "-o", tmp_path / "o.yaml"], p, (),
+                       [tmp_path / "o.yaml"])
+
+
+def test_a_log_line_of_megabytes_is_refused_line_by_line(tmp_path):
+    h, d = _read(MOTOR_LOG)
+    log = _write_log(tmp_path / "log.csv", h, d, "," * 5_000_000 + "\n")
+    _identify_refused(tmp_path, log, "--motor-log", ("row", "longer than"))

@@ -55,6 +55,8 @@ MIN_MOTOR_SPEED_RAD_S = 1e-3   # the joint must move for a friction/inertia fit
 #: largest log file read, bytes, and most samples (1e6 rows: 1000 s at 1 kHz, ~40 MB of CSV)
 MAX_LOG_BYTES = 128 * 1024 * 1024
 MAX_LOG_ROWS = 1_000_000
+#: longest line of a log, characters (rows are read one line at a time, never more than this)
+MAX_LOG_LINE_CHARS = 65536
 #: sample rate range of a log, Hz: below 10 Hz no flexible mode is resolved (a time column in ms
 #: reads a 1 kHz log as 1 Hz); above 1 MHz is beyond any strain or encoder acquisition
 LOG_RATE_RANGE_HZ = (10.0, 1e6)
@@ -174,7 +176,15 @@ def _read_rows(fh, src, required, optional, one_of) -> dict[str, np.ndarray]:
     """Stream the CSV rows of an open file into float arrays (see :func:`read_csv_columns`)."""
     from array import array
 
-    rows = csv.reader(fh, strict=True)
+    def lines():
+        for k, line in enumerate(fh, start=1):
+            if len(line) > MAX_LOG_LINE_CHARS:
+                raise InputError(f"line {k} is longer than {MAX_LOG_LINE_CHARS} characters (a log row "
+                                 "holds a few numbers): a corrupt or non-CSV file", field="row",
+                                 source=src)
+            yield line
+
+    rows = csv.reader(lines(), strict=True)
     lineno = 1
     try:
         try:
