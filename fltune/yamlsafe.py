@@ -88,23 +88,38 @@ class _Loader(yaml.reader.Reader, yaml.scanner.Scanner, yaml.parser.Parser, yaml
         yaml.composer.Composer.__init__(self)
         yaml.constructor.SafeConstructor.__init__(self)
         _Resolver.__init__(self)
-        self._depth = 0
+        self._path: list[str] = []
 
     def compose_node(self, parent, index):
-        self._depth += 1
+        if isinstance(parent, MappingNode) and isinstance(index, ScalarNode):
+            label = index.value[:40]
+        elif isinstance(parent, SequenceNode) and isinstance(index, int):
+            label = f"[{index}]"
+        else:
+            label = ""
+        self._path.append(label)
         try:
-            if self._depth > MAX_DEPTH:
-                mark = self.peek_event().start_mark
-                raise _TooDeep(mark)
+            if len(self._path) > MAX_DEPTH:
+                raise _TooDeep(self.peek_event().start_mark, _join(self._path))
             return super().compose_node(parent, index)
         finally:
-            self._depth -= 1
+            self._path.pop()
+
+
+def _join(parts: list[str], keep: int = 6) -> str:
+    """Dotted path of the first ``keep`` labels (``link.section[0]...`` beyond)."""
+    labels = [p for p in parts if p]
+    out = ""
+    for p in labels[:keep]:
+        out += p if p.startswith("[") or not out else f".{p}"
+    return out + ("..." if len(labels) > keep else "")
 
 
 class _TooDeep(Exception):
-    def __init__(self, mark):
+    def __init__(self, mark, path: str):
         super().__init__()
         self.mark = mark
+        self.path = path
 
 
 def _key_text(node) -> str:
@@ -239,7 +254,7 @@ def load_yaml_text(text: str, source: str) -> tuple[Any, list[str]]:
             node = loader.get_single_node()
         except _TooDeep as exc:
             raise InputError(f"nests deeper than {MAX_DEPTH} levels at line {exc.mark.line + 1}",
-                             source=source) from None
+                             field=exc.path or None, source=source) from None
         except yaml.YAMLError as exc:
             mark = getattr(exc, "problem_mark", None)
             where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""

@@ -139,7 +139,7 @@ def test_deep_nesting_anywhere(tmp_path_factory, depth, where, flow):
         lit = "[" * depth + "1" + "]" * depth
     else:
         lit = "{" + "".join("a: {" for _ in range(depth - 1)) + "a: 1" + "}" * depth
-    assert_refused(tmp, text_of(raw={where: lit}), "deeper than")
+    assert_refused(tmp, text_of(raw={where: lit}), "deeper than", f"{where}")
 
 
 @SETTINGS
