@@ -79,6 +79,7 @@ def _command(exc):
     (RecursionError(), 2, "fltune: error:"), (MemoryError(), 2, "fltune: error:"),
     (OverflowError("x"), 2, "fltune: error:"),
     (UnicodeEncodeError("utf-8", "\ud800", 0, 1, "surrogates not allowed"), 2, "fltune: error:"),
+    (__import__("numpy").linalg.LinAlgError("SVD did not converge"), 2, "fltune: error:"),
 ])
 def test_last_resort_errors_are_one_line(exc, code, start):
     res = CliRunner().invoke(_command(exc), [])
@@ -94,3 +95,8 @@ def test_error_lines_are_one_bounded_printable_line():
     res = CliRunner().invoke(_command(InputError("x\n" * 5000 + "\udcff", field="f", source="s")), [])
     lines = res.stderr.splitlines()
     assert res.exit_code == 2 and len(lines) == 1 and len(lines[0]) <= MAX_ERROR_CHARS + 20
+
+
+def test_other_exceptions_are_not_swallowed():
+    res = CliRunner().invoke(_command(KeyError("bug")), [])
+    assert isinstance(res.exception, KeyError)    # a programming error stays visible

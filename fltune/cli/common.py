@@ -40,6 +40,11 @@ class FltuneClickError(click.ClickException):
         click.echo(f"fltune: error: {one_line(self.format_message())}", err=True)
 
 
+#: exception class names treated as a numerical failure of an absurd input (exit 2, one line)
+_NUMERICAL_FAILURES = frozenset({"LinAlgError", "ArpackError", "ArpackNoConvergence",
+                                 "FloatingPointError", "ZeroDivisionError"})
+
+
 class _Terminated(BaseException):
     """SIGTERM, raised in the main thread like KeyboardInterrupt for SIGINT."""
 
@@ -119,6 +124,13 @@ def handle_errors(func):
         except UnicodeError as exc:
             raise FltuneClickError(f"text that cannot be encoded or decoded ({exc.__class__.__name__}: "
                                    f"{exc.reason}); use printable UTF-8 text") from None
+        except Exception as exc:     # numerical failures that input validation missed
+            if type(exc).__name__ not in _NUMERICAL_FAILURES:
+                raise
+            raise FltuneClickError(f"a numerical routine failed ({type(exc).__name__}: "
+                                   f"{str(exc)[:200]}): an input is outside the range the model "
+                                   "can be computed for; check the magnitudes in the files given") \
+                from None
         finally:
             _restore_sigterm(previous)
             if ok:
