@@ -28,6 +28,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "export": ("fltune.cli.export", "Parameters -> YAML, JSON, ROS 2, C header and C reference runtime."),
     "tune": ("fltune.cli.tune", "identify -> design -> verify -> export in one go."),
     "simulate": ("fltune.cli.simulate", "Synthetic strain/motor logs from the simulator (rehearsal, tests)."),
+    "sweep": ("fltune.cli.sweep", "Design-space sweep (grid / latin hypercube) on Dask: one row per point."),
 }
 
 

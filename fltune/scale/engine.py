@@ -1,0 +1,313 @@
+"""The execution engine: ``map_ordered(fn, items)`` on Dask distributed, results in item order.
+
+Three ways to run, one code path for the caller:
+
+- ``scheduler="local"`` and ``workers`` None or 1: in this process, one item after the other (no
+  scheduler, no extra process: the default of every command);
+- ``scheduler="local"`` and ``workers=N`` (N >= 2): a :class:`distributed.LocalCluster` of N worker
+  processes with one thread each, started for this call and torn down after it;
+- ``scheduler="tcp://host:8786"`` (any Dask scheduler address): an existing cluster (``dask scheduler``
+  + ``dask worker``, dask-jobqueue on SLURM/PBS, dask-kubernetes). The workers must have the same
+  fltune installed.
+
+Tasks are coarse: items are grouped into batches (one task each), so that the scheduler's per-task
+overhead (~1 ms) stays small against the work. Worker start-up (imports of numpy, scipy, control,
+casadi, the simulator) is paid once per worker process by a worker plugin (:class:`Warmup`), and the
+per-process caches of the callee (e.g. the nominal model in :mod:`fltune.verify.runner`) live as long
+as the worker. A worker lost mid-task (killed, out of memory, node gone) is handled by the scheduler,
+which reassigns its tasks to the other workers (up to ``distributed.scheduler.allowed-failures``
+times, default 3); a task that keeps killing workers ends as ``on_lost(item, exc)``.
+
+Determinism: ``fn`` is called once per item with nothing but the item, and the results are placed by
+item index, so the output does not depend on the scheduler, the worker count, the batch size or the
+completion order (as long as ``fn`` itself is a pure function of its item).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import math
+import time
+from typing import Any, Callable, Iterable, Sequence
+
+from fltune.errors import InputError
+
+__all__ = ["map_ordered", "use_scheduler", "default_scheduler", "Warmup", "WARM_MODULES",
+           "describe_scheduler"]
+
+#: Modules a worker imports once at start-up (the heavy ones every task needs).
+WARM_MODULES = ("numpy", "scipy.signal", "scipy.linalg", "control", "casadi", "fltune.model",
+                "fltune.design", "fltune.sim", "fltune.control", "fltune.verify.runner",
+                "fltune.scale.points")
+
+#: Target number of tasks per worker when the batch size is automatic (load balance vs overhead).
+TASKS_PER_WORKER = 4
+
+_AMBIENT: dict[str, Any] = {"scheduler": None, "workers": None}
+
+
+@contextlib.contextmanager
+def use_scheduler(scheduler: str | None = None, workers: int | None = None):
+    """Within the block, :func:`map_ordered` calls that name no scheduler use this one.
+
+    This is how the CLI's ``--scheduler`` reaches library code that only knows ``jobs`` (e.g.
+    :func:`fltune.verify.run_verify`): ``with use_scheduler("tcp://host:8786"): run_verify(...)``.
+
+    Parameters
+    ----------
+    scheduler : str, optional
+        ``"local"`` or a scheduler address; None leaves the current setting.
+    workers : int, optional
+        Worker count for ``"local"``.
+    """
+    old = dict(_AMBIENT)
+    if scheduler is not None:
+        _AMBIENT["scheduler"] = scheduler
+    if workers is not None:
+        _AMBIENT["workers"] = workers
+    try:
+        yield
+    finally:
+        _AMBIENT.clear()
+        _AMBIENT.update(old)
+
+
+def default_scheduler() -> tuple[str, int | None]:
+    """The ambient ``(scheduler, workers)`` (``("local", None)`` unless :func:`use_scheduler` set it)."""
+    return (_AMBIENT["scheduler"] or "local"), _AMBIENT["workers"]
+
+
+def validate_scheduler(scheduler: str) -> str:
+    """``"local"`` or an address ``[tcp|tls|inproc|ucx]://host:port`` (InputError otherwise)."""
+    s = str(scheduler).strip()
+    if s == "local":
+        return s
+    if "://" not in s:
+        s = "tcp://" + s
+    proto, _, rest = s.partition("://")
+    if proto not in ("tcp", "tls", "ucx", "inproc", "ws", "wss") or not rest:
+        raise InputError(f"must be 'local' or a Dask scheduler address like tcp://host:8786, got "
+                         f"{scheduler!r}", field="--scheduler")
+    return s
+
+
+def describe_scheduler(scheduler: str | None, workers: int | None, n_items: int) -> str:
+    """One line saying where the work will run (for stderr)."""
+    sched = scheduler or default_scheduler()[0]
+    if sched == "local":
+        if not workers or workers <= 1 or n_items <= 1:
+            return "in this process"
+        return f"a local Dask cluster of {workers} worker processes"
+    return f"the Dask scheduler at {sched}"
+
+
+class _WarmupBase:
+    """Worker start-up, once per worker process (a ``distributed.WorkerPlugin``)."""
+
+    name = "fltune-warmup"
+
+    def __init__(self, modules: Sequence[str] = WARM_MODULES, env: dict | None = None):
+        self.modules = tuple(modules)
+        self.env = dict(env or {})
+
+    def setup(self, worker=None):
+        import importlib
+        import os
+        for k, v in self.env.items():
+            os.environ.setdefault(k, v)
+        t = time.perf_counter()
+        for m in self.modules:
+            try:
+                importlib.import_module(m)
+            except ImportError:  # an optional module missing on this worker: the task will say so
+                pass
+        _WORKER_STATE["warmup_s"] = time.perf_counter() - t
+
+
+_WORKER_STATE: dict[str, Any] = {}
+
+
+def _warmup_class():
+    from distributed import WorkerPlugin
+
+    class Warmup(_WarmupBase, WorkerPlugin):
+        pass
+    Warmup.__module__ = __name__
+    Warmup.__qualname__ = "Warmup"
+    return Warmup
+
+
+def __getattr__(name):
+    if name == "Warmup":
+        cls = _warmup_class()
+        globals()["Warmup"] = cls
+        return cls
+    raise AttributeError(name)
+
+
+def _run_batch(fn: Callable, batch: list) -> list:
+    """Worker side: ``fn`` over one batch of ``(index, item)`` -> ``[(index, result)]``."""
+    return [(i, fn(item)) for i, item in batch]
+
+
+def _worker_info() -> dict:
+    import os
+    return {"pid": os.getpid(), "warmup_s": _WORKER_STATE.get("warmup_s")}
+
+
+def _batches(items: list, n_workers: int, batch_size: int | None) -> list[list]:
+    indexed = list(enumerate(items))
+    if batch_size is None:
+        batch_size = max(1, math.ceil(len(items) / (TASKS_PER_WORKER * max(1, n_workers))))
+    b = max(1, int(batch_size))
+    return [indexed[k:k + b] for k in range(0, len(indexed), b)]
+
+
+def _quiet_logs():
+    for name in ("distributed", "distributed.worker", "distributed.scheduler", "distributed.nanny",
+                 "distributed.core", "distributed.comm", "distributed.batched", "tornado"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
+
+
+@contextlib.contextmanager
+def _client(scheduler: str, workers: int | None, stats: dict):
+    """A connected ``distributed.Client`` (and its LocalCluster for ``"local"``), torn down after."""
+    import os
+
+    _quiet_logs()
+    from distributed import Client
+    t0 = time.perf_counter()
+    cluster = None
+    env = {k: os.environ.get(k, "1") for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS",
+                                               "MKL_NUM_THREADS")}
+    try:
+        if scheduler == "local":
+            from distributed import LocalCluster
+            cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=logging.CRITICAL)
+            client = Client(cluster)
+        else:
+            try:
+                client = Client(scheduler, timeout="15s")
+            except (OSError, TimeoutError) as exc:
+                raise InputError(f"cannot connect to the Dask scheduler at {scheduler} "
+                                 f"({exc.__class__.__name__}: {str(exc).splitlines()[0][:120]})",
+                                 field="--scheduler") from None
+        try:
+            client.register_plugin(__getattr__("Warmup")(env=env), name="fltune-warmup")
+            stats["n_workers"] = len(client.scheduler_info(n_workers=-1)["workers"]) \
+                if _accepts_n_workers(client) else len(client.scheduler_info()["workers"])
+            stats["startup_s"] = time.perf_counter() - t0
+            yield client
+        finally:
+            client.close()
+    finally:
+        if cluster is not None:
+            cluster.close()
+
+
+def _accepts_n_workers(client) -> bool:
+    import inspect
+    try:
+        return "n_workers" in inspect.signature(client.scheduler_info).parameters
+    except (TypeError, ValueError):  # pragma: no cover
+        return False
+
+
+def map_ordered(fn: Callable[[Any], Any], items: Iterable[Any], *, scheduler: str | None = None,
+                workers: int | None = None, progress: Callable[[int, Any], None] | None = None,
+                on_result: Callable[[int, Any], None] | None = None,
+                on_lost: Callable[[Any, BaseException], Any] | None = None,
+                batch_size: int | None = None, stats: dict | None = None) -> list:
+    """``[fn(item) for item in items]``, possibly on a Dask cluster, in item order.
+
+    Parameters
+    ----------
+    fn : callable
+        A picklable top-level function of one item (it runs on the workers).
+    items : iterable
+        Picklable items.
+    scheduler : str, optional
+        ``"local"`` (default, or the :func:`use_scheduler` setting) or a scheduler address.
+    workers : int, optional
+        ``"local"`` only: worker processes (None or 1: in this process, no cluster).
+    progress : callable, optional
+        ``progress(index, result)`` after each item finishes, in completion order.
+    on_result : callable, optional
+        ``on_result(index, result)`` after each item finishes (e.g. to cache it at once, so that an
+        interrupted run loses nothing that finished), in completion order, in this process.
+    on_lost : callable, optional
+        ``on_lost(item, exc) -> result`` for an item whose task could not finish because its
+        workers kept dying (``distributed.KilledWorker``) or the cluster went away; without it the
+        exception propagates.
+    batch_size : int, optional
+        Items per task (default: about ``TASKS_PER_WORKER`` tasks per worker).
+    stats : dict, optional
+        Filled with ``mode``, ``n_workers``, ``startup_s`` (cluster start / connection and worker
+        warm-up), ``compute_s`` and ``n_tasks``.
+
+    Returns
+    -------
+    list
+        The results, ``results[i]`` for ``items[i]``.
+    """
+    items = list(items)
+    stats = stats if stats is not None else {}
+    amb_sched, amb_workers = default_scheduler()
+    sched = validate_scheduler(scheduler or amb_sched)
+    if workers is None and scheduler is None:
+        workers = amb_workers
+    n = len(items)
+    results: list = [None] * n
+    if sched == "local" and (not workers or int(workers) <= 1 or n <= 1):
+        stats.update(mode="in-process", n_workers=1, startup_s=0.0, n_tasks=n)
+        t = time.perf_counter()
+        for i, it in enumerate(items):
+            results[i] = fn(it)
+            if on_result:
+                on_result(i, results[i])
+            if progress:
+                progress(i, results[i])
+        stats["compute_s"] = time.perf_counter() - t
+        return results
+    if n == 0:
+        stats.update(mode="empty", n_workers=0, startup_s=0.0, compute_s=0.0, n_tasks=0)
+        return results
+    stats["mode"] = "local-cluster" if sched == "local" else "scheduler"
+    with _client(sched, workers, stats) as client:
+        from distributed import as_completed
+        batches = _batches(items, stats.get("n_workers") or int(workers or 1), batch_size)
+        stats["n_tasks"] = len(batches)
+        t = time.perf_counter()
+        futures = [client.submit(_run_batch, fn, b, pure=False) for b in batches]
+        where = {f.key: b for f, b in zip(futures, batches)}
+        try:
+            for fut in as_completed(futures):
+                try:
+                    out = fut.result()
+                except Exception as exc:   # noqa: BLE001 - decide below: lost worker or task error
+                    if on_lost is None or not _is_lost(exc):
+                        raise
+                    out = [(i, on_lost(items[i], exc)) for i, _ in where[fut.key]]
+                for i, r in out:
+                    results[i] = r
+                    if on_result:
+                        on_result(i, r)
+                    if progress:
+                        progress(i, r)
+        finally:
+            client.cancel(futures)
+        stats["compute_s"] = time.perf_counter() - t
+    return results
+
+
+def _is_lost(exc: BaseException) -> bool:
+    """A task that did not finish because of the cluster, not because of its own code."""
+    try:
+        from distributed.scheduler import KilledWorker
+    except ImportError:  # pragma: no cover
+        KilledWorker = ()  # type: ignore[assignment]
+    from concurrent.futures import CancelledError
+    return isinstance(exc, (KilledWorker, CancelledError, OSError, TimeoutError)) or \
+        type(exc).__name__ in ("KilledWorker", "FutureCancelledError", "CommClosedError")
