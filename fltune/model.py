@@ -274,7 +274,7 @@ def _mode_quantities(beam, exact, robot, boundary: str, damping: float, fe_omega
     )
 
 
-def build_model(robot, n_modes: int = 3, fe_elements: int = FE_ELEMENTS) -> Model:
+def build_model(robot, n_modes: int = 3, fe_elements: int = FE_ELEMENTS, *, fe_check: bool = True) -> Model:
     """Robot description -> modal model (exact EB modes, FE cross-check, statics).
 
     Parameters
@@ -284,6 +284,12 @@ def build_model(robot, n_modes: int = 3, fe_elements: int = FE_ELEMENTS) -> Mode
         Number of modes, 1..10 (default 3).
     fe_elements : int
         Hermite-cubic elements of the cross-check (default FE_ELEMENTS = 120).
+    fe_check : bool
+        Run the finite-element cross-check (default). ``False`` skips it (``fe_relative_difference``
+        NaN, ``extra["fe_check"]["skipped"]`` true): for perturbed copies of a robot whose nominal
+        model was cross-checked (verify's Monte Carlo), where the same exact frequency solver on a
+        slightly different E, payload or damping gains nothing from a second method but costs ~40 %
+        of the model build.
 
     Returns
     -------
@@ -317,17 +323,23 @@ def build_model(robot, n_modes: int = 3, fe_elements: int = FE_ELEMENTS) -> Mode
     warnings: list[str] = []
     for bnd in ("clamped", "pinned-hub"):
         ex = exact_modes(beam, n, bnd)
-        fe = fe_frequencies(beam, n, bnd, fe_elements)
+        fe = fe_frequencies(beam, n, bnd, fe_elements) if fe_check else None
         modes = tuple(_mode_quantities(beam, e, robot, bnd, link.damping_for_mode(e.index),
-                                       float(fe[e.index]), True) for e in ex)
+                                       float(fe[e.index]) if fe_check else math.nan, fe_check)
+                      for e in ex)
         sets[bnd] = modes
+        if not fe_check:
+            continue
         key = "clamped" if bnd == "clamped" else "pinned_hub"
         fe_info[key] = [m.fe_relative_difference for m in modes]
         for m in modes:
             if m.fe_relative_difference > FE_WARN:
                 warnings.append(f"{bnd} mode {m.index + 1}: exact and finite-element frequencies "
                                 f"differ by {m.fe_relative_difference:.1e} (> {FE_WARN:g})")
-    fe_info["max_relative_difference"] = max(fe_info["clamped"] + fe_info["pinned_hub"])
+    if fe_check:
+        fe_info["max_relative_difference"] = max(fe_info["clamped"] + fe_info["pinned_hub"])
+    else:
+        fe_info["skipped"] = True
     clamped = sets["clamped"]
     hub = sets["pinned-hub"]
     clamped = tuple(dataclasses.replace(c, pinned_hub_frequency_hz=h.frequency_hz)

@@ -34,7 +34,7 @@ from typing import Any, Callable, Iterable, Sequence
 from fltune.errors import InputError
 
 __all__ = ["map_ordered", "use_scheduler", "default_scheduler", "Warmup", "WARM_MODULES",
-           "describe_scheduler"]
+           "describe_scheduler", "run_sim_tasks"]
 
 #: Modules a worker imports once at start-up (the heavy ones every task needs).
 WARM_MODULES = ("numpy", "scipy.signal", "scipy.linalg", "control", "casadi", "fltune.model",
@@ -311,3 +311,30 @@ def _is_lost(exc: BaseException) -> bool:
     from concurrent.futures import CancelledError
     return isinstance(exc, (KilledWorker, CancelledError, OSError, TimeoutError)) or \
         type(exc).__name__ in ("KilledWorker", "FutureCancelledError", "CommClosedError")
+
+
+def run_sim_tasks(fn: Callable, tasks: Sequence, jobs: int, progress: Callable | None) -> list:
+    """Verify's simulations (:func:`fltune.verify.runner._run_tasks`) on the engine.
+
+    ``jobs`` > 1 asks for a local cluster of that many workers (the ``--jobs`` alias); the scheduler
+    set by :func:`use_scheduler` (``--scheduler``) wins when it is an address. ``progress(1, label)``
+    is called per finished task (verify's progress protocol).
+
+    Parameters
+    ----------
+    fn : callable
+        :func:`fltune.verify.runner.execute_task`.
+    tasks : sequence of SimTask
+    jobs : int
+        Worker processes for ``"local"`` (1: in this process, unless the ambient setting asks for
+        more).
+    progress : callable, optional
+    """
+    sched, amb_workers = default_scheduler()
+    workers = int(jobs) if jobs and int(jobs) > 1 else amb_workers
+
+    def tick(i, _result):
+        if progress:
+            t = tasks[i]
+            progress(1, f"{t.scenario}/{t.run.key}")
+    return map_ordered(fn, tasks, scheduler=sched, workers=workers, progress=tick)

@@ -98,7 +98,9 @@ def _model_for(params: dict, pert: dict | None):
     if key not in _CACHE:
         from fltune.model import build_model
         from .robustness import perturbed_robot
-        _CACHE[key] = build_model(perturbed_robot(model.robot, pert), n_modes=len(model.basis))
+        # the nominal model was cross-checked; a perturbed copy skips the FE check (~40 % of the build)
+        _CACHE[key] = build_model(perturbed_robot(model.robot, pert), n_modes=len(model.basis),
+                                  fe_check=False)
         if len(_CACHE) > 64:  # bounded memory in long Monte Carlo runs
             for k in [k for k in _CACHE if k[0] == "pert" and k != key][:32]:
                 del _CACHE[k]
@@ -163,25 +165,8 @@ def execute_task(task: SimTask) -> dict[str, Any]:
 
 
 def _run_tasks(tasks: list[SimTask], jobs: int, progress: Callable | None) -> list[dict]:
-    n = len(tasks)
-    results: list[dict | None] = [None] * n
-    if jobs <= 1 or n <= 1:
-        for i, t in enumerate(tasks):
-            results[i] = execute_task(t)
-            if progress:
-                progress(1, f"{t.scenario}/{t.run.key}")
-        return results  # type: ignore[return-value]
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-    ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=int(jobs), mp_context=ctx) as ex:
-        futs = {ex.submit(execute_task, t): i for i, t in enumerate(tasks)}
-        for f in as_completed(futs):
-            i = futs[f]
-            results[i] = f.result()
-            if progress:
-                progress(1, f"{tasks[i].scenario}/{tasks[i].run.key}")
-    return results  # type: ignore[return-value]
+    from fltune.scale.engine import run_sim_tasks
+    return run_sim_tasks(execute_task, tasks, jobs, progress)
 
 
 # ------------------------------------------------------------------------------------ main entry
