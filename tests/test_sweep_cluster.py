@@ -1,0 +1,140 @@
+"""A real Dask cluster on 127.0.0.1: ``dask scheduler`` + two ``dask worker`` subprocesses (free
+ports, bounded in time, torn down). A sweep against the scheduler's address equals the in-process
+sweep byte for byte, and a sweep whose workers are killed mid-run still completes with every row.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+distributed = pytest.importorskip("distributed")
+
+REPO = Path(__file__).resolve().parents[1]
+N_POINTS = 10
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _env() -> dict:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(REPO) + os.pathsep + env.get("PYTHONPATH", "")
+    env.setdefault("OPENBLAS_NUM_THREADS", "1")
+    return env
+
+
+def _kill_group(p: subprocess.Popen) -> None:
+    if p.poll() is None:
+        try:
+            os.killpg(p.pid, signal.SIGTERM)
+            p.wait(timeout=10)
+        except (ProcessLookupError, subprocess.TimeoutExpired):
+            try:
+                os.killpg(p.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            p.wait(timeout=10)
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    log = tmp_path_factory.mktemp("dask")
+    port = _free_port()
+    addr = f"tcp://127.0.0.1:{port}"
+    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+    procs = [subprocess.Popen(dask + ["--host", "127.0.0.1", "--port", str(port), "--dashboard-address", ":0"],
+                              env=_env(), stdout=open(log / "scheduler.log", "w"), stderr=subprocess.STDOUT,
+                              start_new_session=True)]
+    try:
+        for k in range(2):
+            procs.append(subprocess.Popen(
+                [sys.executable, "-m", "distributed.cli.dask_worker", addr, "--nthreads", "1", "--nworkers", "1",
+                 "--host", "127.0.0.1", "--dashboard-address", ":0", "--death-timeout", "60"],
+                env=_env(), stdout=open(log / f"worker{k}.log", "w"), stderr=subprocess.STDOUT,
+                start_new_session=True))
+        client = None
+        deadline = time.monotonic() + 90
+        while client is None:
+            try:
+                client = distributed.Client(addr, timeout="5s")
+            except OSError:
+                if time.monotonic() > deadline:
+                    raise
+                time.sleep(0.5)
+        client.wait_for_workers(2, timeout=90)
+        yield addr, client
+        client.close()
+    finally:
+        for p in reversed(procs):
+            _kill_group(p)
+
+
+def _sweep_file(tmp_path, paper_recipe) -> Path:
+    th = [round(0.0030 + 0.0001 * k, 5) for k in range(N_POINTS // 2)]
+    p = tmp_path / "s.yaml"
+    p.write_text(f"robot: {paper_recipe}\nstage: identify\naxes:\n  link.section.thickness: {th}\n"
+                 "  payload.mass: [0.01, 0.03]\n")
+    return p
+
+
+def _fltune(*args, **kw) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "fltune.cli.main", *args], env=_env(), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True, **kw)
+
+
+def _serial(tmp_path, sweep) -> str:
+    from click.testing import CliRunner
+    from fltune.cli.main import main
+    r = CliRunner().invoke(main, ["sweep", str(sweep), "-o", str(tmp_path / "serial.csv"), "--no-plot"])
+    assert r.exit_code == 0, r.output
+    return (tmp_path / "serial.csv").read_text()
+
+
+def test_sweep_on_a_dask_scheduler_equals_serial(cluster, tmp_path, paper_recipe):
+    addr, _ = cluster
+    sweep = _sweep_file(tmp_path, paper_recipe)
+    p = _fltune("sweep", str(sweep), "-o", str(tmp_path / "dist.csv"), "--scheduler", addr, "--no-plot")
+    try:
+        out, err = p.communicate(timeout=120)
+    finally:
+        _kill_group(p)
+    assert p.returncode == 0, err
+    assert f"the Dask scheduler at {addr}" in err
+    assert (tmp_path / "dist.csv").read_text() == _serial(tmp_path, sweep)
+
+
+def test_workers_killed_mid_sweep_the_sweep_completes(cluster, tmp_path, paper_recipe):
+    addr, client = cluster
+    sweep = _sweep_file(tmp_path, paper_recipe)
+    cache = tmp_path / "dist.cache"
+    pids = list(client.run(os.getpid).values())
+    assert len(pids) == 2
+    p = _fltune("sweep", str(sweep), "-o", str(tmp_path / "dist.csv"), "--scheduler", addr, "--no-plot")
+    try:
+        deadline = time.monotonic() + 90
+        while not (cache.is_dir() and any(cache.glob("*.json"))):
+            assert p.poll() is None, p.communicate()[1]
+            assert time.monotonic() < deadline, "no point finished"
+            time.sleep(0.05)
+        done_at_kill = len(list(cache.glob("*.json")))
+        for pid in pids:                 # both worker processes die (their nannies restart them)
+            os.kill(pid, signal.SIGKILL)
+        out, err = p.communicate(timeout=150)
+    finally:
+        _kill_group(p)
+    assert done_at_kill < N_POINTS       # the kill happened with points still to run
+    assert p.returncode == 0, err
+    assert (tmp_path / "dist.csv").read_text() == _serial(tmp_path, sweep)
+    client.wait_for_workers(2, timeout=60)
+    assert set(client.run(os.getpid).values()).isdisjoint(pids)   # new worker processes did the rest
