@@ -138,3 +138,35 @@ def test_workers_killed_mid_sweep_the_sweep_completes(cluster, tmp_path, paper_r
     assert (tmp_path / "dist.csv").read_text() == _serial(tmp_path, sweep)
     client.wait_for_workers(2, timeout=60)
     assert set(client.run(os.getpid).values()).isdisjoint(pids)   # new worker processes did the rest
+
+
+def test_verify_monte_carlo_on_the_scheduler_equals_serial(cluster, paper_recipe):
+    """``fltune verify --scheduler ADDRESS`` is ``use_scheduler(ADDRESS)`` around run_verify."""
+    from fltune.design import design_parameters
+    from fltune.model import build_model
+    from fltune.robot import load_robot
+    from fltune.scale.engine import use_scheduler
+    from fltune.verify import run_verify
+    addr, client = cluster
+    params = design_parameters(build_model(load_robot(paper_recipe)), circle=False, payload_points=2,
+                               sweep_points=100)
+    kw = dict(scenarios=["robustness"], monte_carlo=6, seed=5, time_scale=0.3, linear=False)
+    serial = run_verify(params, **kw).to_dict()
+    with distributed.get_task_stream(client=client) as stream, use_scheduler(addr):
+        dist = run_verify(params, **kw).to_dict()
+    assert any(t["key"].startswith("_run_batch") for t in stream.data)   # it did run on the cluster
+    assert serial == dist
+    assert serial["scenarios"]["robustness"]["n_samples"] == 9
+
+
+def test_bad_scheduler_is_exit_2_before_any_work(tmp_path, paper_recipe):
+    port = _free_port()          # nothing listens there
+    sweep = _sweep_file(tmp_path, paper_recipe)
+    for cmd in (["sweep", str(sweep), "--scheduler", f"tcp://127.0.0.1:{port}"],
+                ["sweep", str(sweep), "--scheduler", "ftp://x:1"],
+                ["verify", str(tmp_path / "missing.yaml"), "--scheduler", f"127.0.0.1:{port}"]):
+        p = _fltune(*cmd)
+        out, err = p.communicate(timeout=60)
+        assert p.returncode == 2, err
+        assert "--scheduler" in err and "Traceback" not in err
+    assert not (tmp_path / "s-results.csv").exists()

@@ -51,6 +51,7 @@ class SweepProgress:
               help="RESULTS.csv (also RESULTS.json, RESULTS.png, RESULTS.parquet with pyarrow); "
                    "default SWEEP-results.csv in the working directory.")
 @click.option("--scheduler", default="local", show_default=True, metavar="local|ADDRESS",
+              callback=lambda c, p, v: __import__("fltune.scale.engine", fromlist=["_"]).scheduler_option(c, p, v),
               help="'local' (in this process, or a local Dask cluster with --workers N) or the address "
                    "of a running Dask scheduler, e.g. tcp://host:8786.")
 @click.option("--workers", type=click.IntRange(min=1), default=None,
@@ -69,12 +70,11 @@ def command(sweep_file, output, scheduler, workers, resume, cache_dir, no_plot):
     """
     from pathlib import Path
 
-    from fltune.scale.engine import describe_scheduler, validate_scheduler
+    from fltune.scale.engine import describe_scheduler
     from fltune.scale.results import output_paths
     from fltune.scale.sweep import point_tasks, run_sweep
     from fltune.scale.sweep_file import load_sweep
 
-    scheduler = validate_scheduler(scheduler)
     spec = load_sweep(sweep_file)
     if output is None:
         output = f"{Path(sweep_file).stem}-results.csv"

@@ -38,7 +38,10 @@ def bundled_recipe() -> Path:
               help="Monte Carlo samples in verify's robustness scenario.")
 @click.option("--jobs", type=click.IntRange(min=1), default=1, show_default=True,
               help="Worker processes for the verify simulations (each pays a few seconds of start-up; "
-                   "worth it for a large --monte-carlo).")
+                   "worth it for a large --monte-carlo); a local Dask cluster of that many workers.")
+@click.option("--scheduler", default="local", show_default=True, metavar="local|ADDRESS",
+              callback=lambda c, p, v: __import__("fltune.scale.engine", fromlist=["_"]).scheduler_option(c, p, v),
+              help="Run verify's simulations on a running Dask scheduler, e.g. tcp://host:8786.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed for verify.")
 @click.option("--modes", type=click.IntRange(min=1, max=10), default=3, show_default=True,
               help="Flexible modes in the model.")
@@ -46,7 +49,7 @@ def bundled_recipe() -> Path:
 @click.option("--time-scale", type=click.FloatRange(min=0.05, max=10.0), default=1.0, show_default=True,
               help="Scale verify's hold/contact/recovery durations.")
 @handle_errors
-def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, time_scale):
+def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, time_scale, scheduler="local"):
     """Robot description -> model -> FL-VB-PSMC parameters -> verification -> firmware exports.
 
     Without ROBOT.yaml the bundled paper recipe (paper-al-beam) is used.
@@ -76,8 +79,10 @@ def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, time_sc
     atomic_write_text(out / "model.yaml", dump_yaml(model.to_dict()))
     atomic_write_text(out / "params.yaml", dump_yaml(params))
     bar = Progress(enabled=sys.stderr.isatty())
-    result = run_verify(params, monte_carlo=monte_carlo, jobs=jobs, seed=seed, report_dir=out / "verify",
-                        progress=bar, time_scale=time_scale)
+    from fltune.scale.engine import use_scheduler
+    with use_scheduler(scheduler):
+        result = run_verify(params, monte_carlo=monte_carlo, jobs=jobs, seed=seed, report_dir=out / "verify",
+                            progress=bar, time_scale=time_scale)
     t3 = time.perf_counter()
     timings["verify_s"] = t3 - t2
     exported = []

@@ -86,7 +86,10 @@ def summary_lines(result) -> list[str]:
 @click.option("--monte-carlo", "monte_carlo", type=click.IntRange(min=0), default=0, show_default=True,
               help="Monte Carlo samples in the robustness scenario (0: payload corners only).")
 @click.option("--jobs", type=click.IntRange(min=1), default=1, show_default=True,
-              help="Worker processes for the simulations.")
+              help="Worker processes for the simulations (a local Dask cluster of that many workers).")
+@click.option("--scheduler", default="local", show_default=True, metavar="local|ADDRESS",
+              callback=lambda c, p, v: __import__("fltune.scale.engine", fromlist=["_"]).scheduler_option(c, p, v),
+              help="Run the simulations on a running Dask scheduler, e.g. tcp://host:8786 (docs/sweep.md).")
 @click.option("--seed", type=int, default=0, show_default=True,
               help="Seed of the Monte Carlo samples and the push positions.")
 @click.option("--time-scale", type=click.FloatRange(min=0.05, max=10.0), default=1.0, show_default=True,
@@ -95,7 +98,8 @@ def summary_lines(result) -> list[str]:
               help="Override a requirement (docs/verify.md keys), e.g. --require tip_error_m=0.001; "
                    "VALUE 'null' disables the check.")
 @handle_errors
-def command(params_file, scenarios, report_dir, as_json, monte_carlo, jobs, seed, time_scale, require):
+def command(params_file, scenarios, report_dir, as_json, monte_carlo, jobs, seed, time_scale, require,
+            scheduler="local"):
     """Verify a parameter set: discrete closed-loop poles and margins, the paper's free-motion,
     collision and human-push experiments and robustness in nonlinear simulation; pass/fail checks.
 
@@ -110,9 +114,11 @@ def command(params_file, scenarios, report_dir, as_json, monte_carlo, jobs, seed
     if report_dir:
         ensure_output_dir(report_dir, "--report")
     bar = Progress(enabled=(not as_json) and sys.stderr.isatty())
-    result = run_verify(params, scenarios=list(scenarios) or None, monte_carlo=monte_carlo, jobs=jobs,
-                        seed=seed, report_dir=report_dir, progress=bar, time_scale=time_scale,
-                        requirements=overrides)
+    from fltune.scale.engine import use_scheduler
+    with use_scheduler(scheduler):
+        result = run_verify(params, scenarios=list(scenarios) or None, monte_carlo=monte_carlo, jobs=jobs,
+                            seed=seed, report_dir=report_dir, progress=bar, time_scale=time_scale,
+                            requirements=overrides)
     if as_json:
         click.echo(dump_json(result.to_dict()), nl=False)
     else:

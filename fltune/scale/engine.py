@@ -46,6 +46,9 @@ TASKS_PER_WORKER = 4
 
 _AMBIENT: dict[str, Any] = {"scheduler": None, "workers": None}
 
+#: The ``stats`` of the last :func:`map_ordered` call in this process (benchmarks, diagnostics).
+LAST_STATS: dict[str, Any] = {}
+
 
 @contextlib.contextmanager
 def use_scheduler(scheduler: str | None = None, workers: int | None = None):
@@ -86,10 +89,39 @@ def validate_scheduler(scheduler: str) -> str:
     if "://" not in s:
         s = "tcp://" + s
     proto, _, rest = s.partition("://")
-    if proto not in ("tcp", "tls", "ucx", "inproc", "ws", "wss") or not rest:
+    host, _, port = rest.rpartition(":")
+    if proto not in ("tcp", "tls", "ucx", "ws", "wss") or not host or not port.isdigit() \
+            or any(c.isspace() for c in host):
         raise InputError(f"must be 'local' or a Dask scheduler address like tcp://host:8786, got "
                          f"{scheduler!r}", field="--scheduler")
     return s
+
+
+def _reachable(address: str, timeout: float = 5.0) -> None:
+    """Fail fast (InputError) when nothing listens at a tcp:// address (a refused connection would
+    otherwise cost the client's whole retry timeout)."""
+    import socket
+    proto, _, rest = address.partition("://")
+    if proto != "tcp":
+        return
+    host, _, port = rest.rpartition(":")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout).close()
+    except OSError as exc:
+        raise InputError(f"cannot connect to the Dask scheduler at {address} ({exc.strerror or exc}); "
+                         f"start one with 'dask scheduler' (docs/sweep.md)", field="--scheduler") from None
+
+
+def scheduler_option(ctx, param, value):
+    """click callback of ``--scheduler``: a bad value is a usage error (exit 2) before any work."""
+    import click
+    try:
+        value = validate_scheduler(value)
+        if value != "local":
+            _reachable(value)
+        return value
+    except InputError as exc:
+        raise click.BadParameter(exc.detail) from None
 
 
 def describe_scheduler(scheduler: str | None, workers: int | None, n_items: int) -> str:
@@ -185,12 +217,13 @@ def _client(scheduler: str, workers: int | None, stats: dict):
         if scheduler == "local":
             from distributed import LocalCluster
             cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=logging.CRITICAL)
+                                   dashboard_address=":0", silence_logs=logging.CRITICAL)
             client = Client(cluster)
         else:
+            _reachable(scheduler)
             try:
                 client = Client(scheduler, timeout="15s")
-            except (OSError, TimeoutError) as exc:
+            except (OSError, TimeoutError, ValueError) as exc:
                 raise InputError(f"cannot connect to the Dask scheduler at {scheduler} "
                                  f"({exc.__class__.__name__}: {str(exc).splitlines()[0][:120]})",
                                  field="--scheduler") from None
@@ -254,6 +287,14 @@ def map_ordered(fn: Callable[[Any], Any], items: Iterable[Any], *, scheduler: st
     """
     items = list(items)
     stats = stats if stats is not None else {}
+    LAST_STATS.clear()
+    try:
+        return _map_ordered(fn, items, scheduler, workers, progress, on_result, on_lost, batch_size, stats)
+    finally:
+        LAST_STATS.update(stats)
+
+
+def _map_ordered(fn, items, scheduler, workers, progress, on_result, on_lost, batch_size, stats) -> list:
     amb_sched, amb_workers = default_scheduler()
     sched = validate_scheduler(scheduler or amb_sched)
     if workers is None and scheduler is None:
