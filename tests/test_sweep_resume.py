@@ -95,3 +95,22 @@ def test_interrupt_is_exit_130_and_keeps_finished_points(tmp_path, paper_recipe)
     assert rc == 130
     assert len(list((tmp_path / "int.cache").glob("*.json"))) >= 2
     assert not out.exists()
+
+
+def test_resume_with_an_added_axis_reuses_equal_points(tmp_path, paper_recipe):
+    """V = 3.0 is the base robot's value: those points are the same points and come from the cache,
+    with the new axis column filled in; the result equals a fresh run of the larger sweep."""
+    a = tmp_path / "a.yaml"
+    a.write_text(f"robot: {paper_recipe}\nstage: identify\naxes:\n  link.section.thickness: [0.003, 0.0032]\n")
+    b = tmp_path / "b.yaml"
+    b.write_text(f"robot: {paper_recipe}\nstage: identify\naxes:\n  link.section.thickness: [0.003, 0.0032]\n"
+                 "  controller.velocity_limit: [3.0, 2.5]\n")
+    cache = tmp_path / "shared.cache"
+    run = lambda f, out, *x: CliRunner().invoke(main, ["sweep", str(f), "-o", str(out), "--cache-dir", str(cache),
+                                                       "--no-plot", *x])
+    assert run(a, tmp_path / "a.csv").exit_code == 0
+    r = run(b, tmp_path / "b.csv", "--resume")
+    assert r.exit_code == 0 and "2 points taken from the cache" in r.output, r.output
+    fresh = CliRunner().invoke(main, ["sweep", str(b), "-o", str(tmp_path / "fresh.csv"), "--no-plot"])
+    assert fresh.exit_code == 0
+    assert (tmp_path / "b.csv").read_text() == (tmp_path / "fresh.csv").read_text()

@@ -27,7 +27,10 @@ class SweepCache:
         return self.directory / f"{key}.json"
 
     def get(self, key: str) -> dict | None:
-        """The cached row, or None when absent or unreadable (then the point simply runs again)."""
+        """The cached result columns (the row without its axis columns), or None when absent or
+        unreadable (then the point simply runs again). The caller puts the current axis values in
+        front: the same point may be reached from a sweep with other axes (an axis added whose value
+        equals the base robot's)."""
         p = self.path(key)
         try:
             data = json.loads(p.read_text(encoding="utf-8"))
@@ -36,14 +39,19 @@ class SweepCache:
         if not isinstance(data, dict) or data.get("schema") != CACHE_SCHEMA or data.get("key") != key:
             return None
         row = data.get("row")
-        return row if isinstance(row, dict) else None
+        if not isinstance(row, dict):
+            return None
+        axes = data.get("axes") or []
+        return {k: v for k, v in row.items() if k not in axes}
 
-    def put(self, key: str, row: dict) -> bool:
-        """Store a finished row (not a failed one). Returns whether it was written."""
+    def put(self, key: str, row: dict, axes=()) -> bool:
+        """Store a finished row (not a failed one); ``axes`` names its axis columns. Returns whether
+        it was written."""
         if row.get("status") == "failed":
             return False
         from fltune.fileio import atomic_write_text
-        text = json.dumps({"schema": CACHE_SCHEMA, "key": key, "row": row}, allow_nan=True)
+        text = json.dumps({"schema": CACHE_SCHEMA, "key": key, "axes": list(axes), "row": row},
+                          allow_nan=True)
         atomic_write_text(self.path(key), text + "\n")
         return True
 

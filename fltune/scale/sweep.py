@@ -100,7 +100,9 @@ def run_sweep(spec, output, *, scheduler: str = "local", workers: int | None = N
     rows: list[dict | None] = [None] * len(tasks)
     if resume:
         for i, k in enumerate(keys):
-            rows[i] = cache.get(k)
+            cached = cache.get(k)
+            if cached is not None:
+                rows[i] = {**tasks[i].values, **{c: v for c, v in cached.items() if c not in tasks[i].values}}
     n_cached = sum(r is not None for r in rows)
     todo = [i for i, r in enumerate(rows) if r is None]
     done = [n_cached]
@@ -110,7 +112,7 @@ def run_sweep(spec, output, *, scheduler: str = "local", workers: int | None = N
     def store(j: int, row: dict) -> None:
         i = todo[j]
         rows[i] = row
-        cache.put(keys[i], row)
+        cache.put(keys[i], row, axes=list(tasks[i].values))
 
     def tick(j: int, row: dict) -> None:
         done[0] += 1
