@@ -28,7 +28,7 @@ from fltune.fileio import dump_yaml, read_yaml
 from fltune.robot import Robot, robot_from_dict, schema_paths
 
 RECIPES = Path(__file__).resolve().parents[1] / "recipes"
-BASES = [read_yaml(p) for p in sorted(RECIPES.glob("*.yaml"))]
+BASES = [read_yaml(p) for p in sorted(RECIPES.glob("*.yaml")) if not p.name.startswith("sweep-")]  # robot files
 SCHEMA_PATHS = set(schema_paths())
 
 _keys = st.sampled_from(sorted({p.rsplit(".", 1)[-1] for p in SCHEMA_PATHS})) | st.text(

@@ -21,7 +21,7 @@ from fltune.robot import (MATERIAL_NOTES, MATERIALS, SCHEMA, Robot, canonical_ma
                           robot_from_dict, schema_paths, tube_section)
 
 RECIPES = Path(__file__).resolve().parents[1] / "recipes"
-RECIPE_FILES = sorted(RECIPES.glob("*.yaml"))
+RECIPE_FILES = sorted(p for p in RECIPES.glob("*.yaml") if not p.name.startswith("sweep-"))  # robot files
 
 
 def test_there_are_at_least_three_recipes_of_different_kinds():

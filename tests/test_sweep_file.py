@@ -117,3 +117,9 @@ def test_values_checked_against_the_robot_schema(tmp_path, paper_recipe):
     with pytest.raises(InputError) as e:
         load_sweep(p)
     assert e.value.field == "axes.boundary[1]"
+
+
+def test_bundled_sweep_recipe_is_valid(recipes_dir):
+    spec = load_sweep(recipes_dir / "sweep-paper-section.yaml")
+    assert spec.stage == "verify" and spec.robot_path.name == "paper-al-beam.yaml"
+    assert len(grid_points(spec.axes)) == 4 * 3 * 2
