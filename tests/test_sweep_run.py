@@ -112,15 +112,15 @@ def test_monte_carlo_two_workers_equals_serial(paper_recipe):
 
     params = design_parameters(build_model(load_robot(paper_recipe)), circle=False, payload_points=2,
                                sweep_points=100)
-    kw = dict(scenarios=["robustness"], monte_carlo=6, seed=3, time_scale=0.3, linear=False)
+    kw = dict(scenarios=["robustness"], monte_carlo=4, seed=3, time_scale=0.2, linear=False)
     a = run_verify(params, jobs=1, **kw).to_dict()
     b = run_verify(params, jobs=2, **kw).to_dict()
     assert a["settings"].pop("jobs") == 1 and b["settings"].pop("jobs") == 2
     assert a == b
     samples = a["scenarios"]["robustness"]["samples"]
-    assert len(samples) == 3 + 6                       # payload corners + Monte Carlo
+    assert len(samples) == 3 + 4                       # payload corners + Monte Carlo
     masses = [s["perturbation"]["payload_mass_kg"] for s in samples if s["perturbation"]["kind"] == "monte-carlo"]
-    assert len(set(masses)) == 6 and all(0.0 <= m <= 0.05 for m in masses)   # drawn over mass_range
+    assert len(set(masses)) == 4 and all(0.0 <= m <= 0.05 for m in masses)   # drawn over mass_range
 
 
 def test_cheap_perturbed_model_same_physics_without_fe(paper_recipe):

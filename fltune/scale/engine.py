@@ -43,6 +43,10 @@ WARM_MODULES = ("numpy", "scipy.signal", "scipy.linalg", "control", "casadi", "f
 
 #: Target number of tasks per worker when the batch size is automatic (load balance vs overhead).
 TASKS_PER_WORKER = 4
+#: Largest automatic batch: ~16 Monte Carlo samples (about 1 s of work) per task keeps the
+#: scheduler's ~1 ms per task negligible, balances workers that get unequal CPU shares, and bounds
+#: the work a lost worker takes with it.
+MAX_BATCH = 16
 
 _AMBIENT: dict[str, Any] = {"scheduler": None, "workers": None}
 
@@ -191,7 +195,7 @@ def _worker_info() -> dict:
 def _batches(items: list, n_workers: int, batch_size: int | None) -> list[list]:
     indexed = list(enumerate(items))
     if batch_size is None:
-        batch_size = max(1, math.ceil(len(items) / (TASKS_PER_WORKER * max(1, n_workers))))
+        batch_size = min(MAX_BATCH, max(1, math.ceil(len(items) / (TASKS_PER_WORKER * max(1, n_workers)))))
     b = max(1, int(batch_size))
     return [indexed[k:k + b] for k in range(0, len(indexed), b)]
 
@@ -275,7 +279,8 @@ def map_ordered(fn: Callable[[Any], Any], items: Iterable[Any], *, scheduler: st
         workers kept dying (``distributed.KilledWorker``) or the cluster went away; without it the
         exception propagates.
     batch_size : int, optional
-        Items per task (default: about ``TASKS_PER_WORKER`` tasks per worker).
+        Items per task (default: about ``TASKS_PER_WORKER`` tasks per worker, at most ``MAX_BATCH``
+        items each).
     stats : dict, optional
         Filled with ``mode``, ``n_workers``, ``startup_s`` (cluster start / connection and worker
         warm-up), ``compute_s`` and ``n_tasks``.
