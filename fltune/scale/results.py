@@ -175,7 +175,8 @@ def plot_sweep(path, rows: list[dict], axes: list[str], metric: str, title: str 
         if len(ok) <= 60:
             for i in ok:
                 a2.annotate(f"{vals[i]:.3g}", (x[i], y[i]), textcoords="offset points", xytext=(6, 6), fontsize=7)
-    a2.set_title(metric)
+    overlaid = any(len(g) > 1 for g in groups.values())
+    a2.set_title(metric + (" (points of the other axes overlaid)" if overlaid else ""))
     for a in (a1, a2):
         a.set_xlabel(axes[0])
         if xcats:
