@@ -116,6 +116,15 @@ class Joint:
     encoder_counts: int | None = None       # counts per motor revolution (quadrature-decoded)
     torque_constant_nm_a: float | None = None  # motor side, for current logs
     range_rad: tuple[float, float] = (-3.141592653589793, 3.141592653589793)  # joint travel
+    # bench effects (issue 12; all optional, absent = ideal motor as before; docs/robot-description.md)
+    supply_voltage_v: float | None = None          # U, V (envelope from motor constants)
+    resistance_ohm: float | None = None            # terminal resistance R, ohm
+    current_loop_bandwidth_hz: float | None = None  # first-order current-loop lag, Hz
+    static_friction_nm: float | None = None        # F_s (Stribeck breakaway), N m joint side
+    stribeck_velocity_rad_s: float | None = None   # w_s, rad/s joint side
+    backlash_rad: float | None = None              # total play 2 beta at the joint, rad
+    end_stop_stiffness_nm_rad: float | None = None  # stop spring, N m/rad (default 1e4)
+    end_stop_damping_nm_s_rad: float | None = None  # stop damper, N m s/rad (default zeta 0.3)
 
     @property
     def reflected_rotor_inertia_kg_m2(self) -> float:
@@ -151,6 +160,8 @@ class ControllerSpec:
     time_constant_s: float            # H
     pid: PIDGains | None = None       # None: design suggests gains
     strain_gain: float | None = None  # K_s, (rad/s) per unit strain; None: design chooses
+    delay_samples: int = 1            # computation delay of the real loop, samples (issue 12)
+    derivative_filter_hz: float | None = None  # PID derivative low-pass corner, Hz; None: none
 
 
 @dataclass(frozen=True)
@@ -426,6 +437,15 @@ _Q_FIELDS: dict[str, _Q] = {
     "joint.coulomb_friction": _Q("Coulomb friction torque", "N m", "torque", "nonneg"),
     "joint.torque_constant": _Q("torque constant", "N m/A", "torque_constant"),
     "joint.range": _Q("angle", "rad", "angle", "any"),
+    "joint.supply_voltage": _Q("voltage", "V"),
+    "joint.resistance": _Q("resistance", "ohm"),
+    "joint.current_loop_bandwidth_hz": _Q("frequency", "Hz", "frequency"),
+    "joint.static_friction": _Q("static friction torque", "N m", "torque", "nonneg"),
+    "joint.stribeck_velocity": _Q("speed", "rad/s", "speed"),
+    "joint.backlash_rad": _Q("angle", "rad", "angle", "nonneg"),
+    "joint.end_stop_stiffness": _Q("stiffness", "N m/rad"),
+    "joint.end_stop_damping": _Q("damping", "N m s/rad", "viscous", "nonneg"),
+    "controller.derivative_filter_hz": _Q("frequency", "Hz", "frequency"),
     "strain_gauge.position": _LENGTH,
     "strain_gauge.gauge_factor": _Q("gauge factor"),
     "gravity": _Q("gravitational acceleration", "m/s^2", "acceleration", "nonneg"),
@@ -448,10 +468,12 @@ SCHEMA: dict[str, tuple[str, ...]] = {
                      "second_moment", "outer_fiber"),
     "payload": ("mass", "inertia", "mass_range"),
     "joint": ("hub_inertia", "rotor_inertia", "gear_ratio", "peak_torque", "max_speed",
-              "viscous_friction", "coulomb_friction", "encoder_counts", "torque_constant", "range"),
+              "viscous_friction", "coulomb_friction", "encoder_counts", "torque_constant", "range",
+              "supply_voltage", "resistance", "current_loop_bandwidth_hz", "static_friction",
+              "stribeck_velocity", "backlash_rad", "end_stop_stiffness", "end_stop_damping"),
     "strain_gauge": ("position", "gauge_factor", "bridge"),
     "controller": ("sample_rate", "torque_limit", "velocity_limit", "time_constant", "pid",
-                   "strain_gain"),
+                   "strain_gain", "delay_samples", "derivative_filter_hz"),
     "controller.pid": ("kp", "ki", "kd"),
 }
 
@@ -812,7 +834,34 @@ def _read_joint(ctx: _Ctx, value: Any) -> Joint:
         encoder_counts=counts,
         torque_constant_nm_a=_num_field(ctx, d, path, "torque_constant", None),
         range_rad=rng,
+        **_read_joint_bench(ctx, d, path),
     )
+
+
+def _read_joint_bench(ctx: _Ctx, d: dict[str, Any], path: str) -> dict[str, Any]:
+    """The optional bench-effect fields of ``joint`` (issue 12), as Joint keyword arguments."""
+    out = {"supply_voltage_v": _num_field(ctx, d, path, "supply_voltage"),
+           "resistance_ohm": _num_field(ctx, d, path, "resistance"),
+           "current_loop_bandwidth_hz": _num_field(ctx, d, path, "current_loop_bandwidth_hz"),
+           "static_friction_nm": _num_field(ctx, d, path, "static_friction"),
+           "stribeck_velocity_rad_s": _num_field(ctx, d, path, "stribeck_velocity"),
+           "backlash_rad": _num_field(ctx, d, path, "backlash_rad"),
+           "end_stop_stiffness_nm_rad": _num_field(ctx, d, path, "end_stop_stiffness"),
+           "end_stop_damping_nm_s_rad": _num_field(ctx, d, path, "end_stop_damping")}
+    fs, fc = out["static_friction_nm"], _opt(d, "coulomb_friction")
+    if fs is not None and fc is not None and fs < _num_field(ctx, d, path, "coulomb_friction"):
+        raise ctx.fail(f"{path}.static_friction", f"must be >= joint.coulomb_friction "
+                                                  f"({_fmt(fc)} N m), got {_fmt(d['static_friction'])}")
+    if out["stribeck_velocity_rad_s"] is not None and fs is None:
+        raise ctx.fail(f"{path}.stribeck_velocity", "needs joint.static_friction (the Stribeck level)")
+    if (out["supply_voltage_v"] is None) != (out["resistance_ohm"] is None):
+        given = "supply_voltage" if out["resistance_ohm"] is None else "resistance"
+        raise ctx.fail(f"{path}.{given}", "needs both joint.supply_voltage and joint.resistance "
+                                          "(and joint.torque_constant) for the torque-speed envelope")
+    if out["supply_voltage_v"] is not None and _opt(d, "torque_constant") is None:
+        raise ctx.fail(f"{path}.supply_voltage", "needs joint.torque_constant for the torque-speed "
+                                                 "envelope")
+    return out
 
 
 def _read_gauge(ctx: _Ctx, value: Any, length: float) -> StrainGauge:
@@ -853,8 +902,22 @@ def _read_controller(ctx: _Ctx, value: Any) -> ControllerSpec:
         pid = PIDGains(kp=_num_field(ctx, g, pp, "kp"), ki=_num_field(ctx, g, pp, "ki"),
                        kd=_num_field(ctx, g, pp, "kd"))
     ks = _num_field(ctx, d, path, "strain_gain", None)
+    delay = 1
+    if _opt(d, "delay_samples") is not None:
+        v = d["delay_samples"]
+        if isinstance(v, float) and v.is_integer():
+            v = int(v)
+        if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= 100:
+            raise ctx.fail(f"{path}.delay_samples", f"must be an integer number of samples in "
+                                                    f"[0, 100], got {_fmt(v)}")
+        delay = int(v)
+    fd = _num_field(ctx, d, path, "derivative_filter_hz", None)
+    if fd is not None and not fd < 0.5 * fs:
+        raise ctx.fail(f"{path}.derivative_filter_hz", f"must be below the Nyquist frequency "
+                                                       f"({_fmt(0.5 * fs)} Hz), got {_fmt(d['derivative_filter_hz'])}")
     return ControllerSpec(sample_rate_hz=fs, torque_limit_nm=f_lim, velocity_limit_rad_s=v_lim,
-                          time_constant_s=h, pid=pid, strain_gain=ks)
+                          time_constant_s=h, pid=pid, strain_gain=ks, delay_samples=delay,
+                          derivative_filter_hz=fd)
 
 
 def _plain_copy(ctx: _Ctx, value: Any, path: str) -> Any:
@@ -1039,6 +1102,14 @@ def _robot_to_dict(r: Robot) -> dict[str, Any]:
     if j.torque_constant_nm_a is not None:
         joint["torque_constant"] = float(j.torque_constant_nm_a)
     joint["range"] = [float(j.range_rad[0]), float(j.range_rad[1])]
+    for key, attr in (("supply_voltage", "supply_voltage_v"), ("resistance", "resistance_ohm"),
+                      ("current_loop_bandwidth_hz", "current_loop_bandwidth_hz"),
+                      ("static_friction", "static_friction_nm"),
+                      ("stribeck_velocity", "stribeck_velocity_rad_s"), ("backlash_rad", "backlash_rad"),
+                      ("end_stop_stiffness", "end_stop_stiffness_nm_rad"),
+                      ("end_stop_damping", "end_stop_damping_nm_s_rad")):
+        if getattr(j, attr) is not None:
+            joint[key] = float(getattr(j, attr))
     g = r.strain_gauge
     gauge = {"position": float(g.position_m), "gauge_factor": float(g.gauge_factor),
              "bridge": g.bridge}
@@ -1051,6 +1122,10 @@ def _robot_to_dict(r: Robot) -> dict[str, Any]:
         ctrl["pid"] = {"kp": float(c.pid.kp), "ki": float(c.pid.ki), "kd": float(c.pid.kd)}
     if c.strain_gain is not None:
         ctrl["strain_gain"] = float(c.strain_gain)
+    if c.delay_samples != 1:     # the default is left out (model input hashes stay as before)
+        ctrl["delay_samples"] = int(c.delay_samples)
+    if c.derivative_filter_hz is not None:
+        ctrl["derivative_filter_hz"] = float(c.derivative_filter_hz)
     out: dict[str, Any] = {}
     if r.name is not None:
         out["name"] = r.name

@@ -39,6 +39,11 @@ joint:
   encoder_counts: 16384        # counts per motor revolution
   torque_constant: 0.07        # N m/A motor side
   range: [-2.0, 2.0]           # rad
+  supply_voltage: 48           # V [assumption] 48 V servo supply: with torque_constant and
+  resistance: 0.6              # ohm [assumption] terminal resistance of a 200 W brushless motor,
+                               # the envelope's no-load speed is 48/(0.07*100) = 6.9 rad/s and the
+                               # voltage-limited stall torque 100*0.07*48/0.6 = 560 N m (the current
+                               # limit, peak_torque, binds first)
 
 strain_gauge:
   position: 0.1                # m from the hub
@@ -67,6 +72,10 @@ controller:
                                # 0.157 rad after the collision release. Larger H slows settling
                                # (H = 0.35 s: 5.8 mm tip error 1.5 s after a move, limit 5 mm).
   pid: {kp: 600, ki: 60, kd: 200}
+  derivative_filter_hz: 200    # [assumption] first-order low-pass on the PID derivative (firmware
+                               # practice): one encoder count through kd/T is 1.5 N m; at 200 Hz the
+                               # filter passes the 3.2 Hz joint loop (phase lag 0.9 deg) and cuts
+                               # the per-count kick to kd/(T_f + T) * 3.8e-6 = 0.60 N m
     # kp: joint natural frequency sqrt(kp/J) = 3.2 Hz, a factor ~3.8 below the lowest first mode
     #   (~12 Hz at 1 kg); a saturated coupling lags the proxy by F/kp = 0.04 rad << V H = 0.9 rad.
     # kd: coupling damping ratio (kd + b)/(2 sqrt(kp J)) = 3.4, so the rigid joint speed peaks at

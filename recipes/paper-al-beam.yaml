@@ -42,6 +42,18 @@ joint:                         # EC Maxon motor + integrated gearbox + increment
                                # joint resolution 2 pi/(4096*74) = 2.07e-5 rad
   torque_constant: 0.0335      # N m/A motor side, EC 45 flat 24 V class (for current logs)
   range: [-1.5707963267948966, 1.5707963267948966]  # rad: from straight down to straight up
+                               # (now enforced by end stops in the simulator, issue 12)
+  # bench effects (issue 12), all [assumption]s until identified on the bench:
+  current_loop_bandwidth_hz: 1000  # Hz: current loop of a small servo drive (ESCON/EPOS class
+                               # datasheets quote 0.5-2 kHz)
+  static_friction: 0.15        # N m joint side: breakaway 1.5x the Coulomb level, typical of a
+                               # greased planetary head (to be identified with a slow torque ramp)
+  stribeck_velocity: 0.05      # rad/s joint side (~35 rpm at the motor): Stribeck hump width
+  end_stop_stiffness: 1.0e4    # N m/rad: elastomer bumper at the output flange (fltune default)
+  end_stop_damping: 20.0       # N m s/rad: zeta ~0.3 on the 0.109 kg m^2 joint axis
+                               # (2*0.3*sqrt(1e4*0.109) = 19.8), restitution ~0.37
+  # max_speed above is the no-load speed of the torque-speed envelope (no supply_voltage and
+  # resistance given): motoring torque falls from peak_torque at rest to 0 at 8 rad/s
 
 strain_gauge:
   position: 0.05               # [paper] x_s = 0.05 m from the motor hub
@@ -58,6 +70,8 @@ controller:
   time_constant: 0.1           # [paper] H, s
   pid: {kp: 150, ki: 15, kd: 6.5}   # [paper] N m/rad, N m/(rad s), N m s/rad
   strain_gain: 3500            # [paper] K_s, (rad/s) per unit strain (root-locus choice)
+  delay_samples: 1             # [assumption] one sample of computation delay, as on a real 1 kHz
+                               # TwinCAT loop (read encoder, compute, write torque next cycle)
 
 requirements:                  # free mapping, read by design/verify (the full list: docs/verify.md)
   tip_error_m: 0.002           # steady-state end-effector error after a step, m

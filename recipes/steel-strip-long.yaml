@@ -33,6 +33,9 @@ joint:
   viscous_friction: 0.08       # N m s/rad joint side
   coulomb_friction: 0.15       # N m joint side
   encoder_counts: 2048         # counts per motor revolution
+  backlash_rad: 0.012          # rad total play at the joint [assumption]: catalogue planetary
+                               # heads quote 0.5-1 deg no-load backlash (0.7 deg here); the motor
+                               # encoder then reads the motor side, theta_m/N
   # range left out: default [-pi, pi] rad
 
 strain_gauge:

@@ -56,6 +56,7 @@ DEFAULT_FRICTION_VELOCITY_RAD_S = 1e-2
 _SCALARS = ("m_rr0", "grav_r", "b_visc", "f_coul", "v_eps", "tau_peak", "length")
 _VECTORS = ("m_rf", "k_g", "omega2", "dmp", "strain", "phi_L", "dphi_L")
 _MATRICES = ("M_w", "M_ff", "M_ff_inv")
+from .effects import BENCH_SCALARS as _BENCH, PlantEffects  # noqa: E402  (appended to the vector)
 
 
 @dataclass(frozen=True)
@@ -81,6 +82,22 @@ class PlantParams:
     M_ff_inv: np.ndarray
     shapes: tuple  # the Mode objects (for phi at contact/push points)
     encoder_resolution_rad: float | None = None
+    # bench effects (fltune/sim/effects.py): constants, and which ones the plant includes
+    effects: PlantEffects = PlantEffects()
+    tau_stall: float = 0.0
+    omega_0: float = 1.0
+    omega_c: float = 0.0
+    f_static: float = 0.0
+    v_stribeck: float = 1.0
+    stop_lo: float = 0.0
+    stop_hi: float = 0.0
+    stop_k: float = 0.0
+    stop_c: float = 0.0
+    backlash: float = 0.0
+    gear_k: float = 0.0
+    gear_c: float = 0.0
+    j_motor: float = 0.0
+    omega_aa: float = 0.0
 
     def phi(self, x: float) -> np.ndarray:
         """Mode shapes at x (m), shape (n,)."""
@@ -91,6 +108,7 @@ class PlantParams:
         parts = [np.array([getattr(self, s) for s in _SCALARS], dtype=float)]
         parts += [np.asarray(getattr(self, v), dtype=float).reshape(-1) for v in _VECTORS]
         parts += [np.asarray(getattr(self, m), dtype=float).reshape(-1, order="F") for m in _MATRICES]
+        parts.append(np.array([getattr(self, s) for s in _BENCH], dtype=float))
         return np.concatenate(parts)
 
 
@@ -99,7 +117,7 @@ class PlantLayout:
 
     def __init__(self, n: int):
         self.n = n
-        self.size = len(_SCALARS) + n * len(_VECTORS) + n * n * len(_MATRICES)
+        self.size = len(_SCALARS) + n * len(_VECTORS) + n * n * len(_MATRICES) + len(_BENCH)
 
     def unpack(self, p):
         """Symbolic (or numeric) unpacking: dict name -> scalar / column / n x n matrix."""
@@ -114,6 +132,9 @@ class PlantLayout:
         for m in _MATRICES:
             out[m] = ca.reshape(p[i:i + n * n], n, n)
             i += n * n
+        for s in _BENCH:
+            out[s] = p[i]
+            i += 1
         return out
 
 
@@ -129,8 +150,13 @@ def modal_integrals(modes, rho_a: float, length: float, n_quad: int = 64):
     return phi @ w, phi @ (w * x), (phi * w) @ phi.T
 
 
-def plant_params(model, friction_velocity_rad_s: float | None = None) -> PlantParams:
-    """Plant constants from a :class:`fltune.model.Model` (uses ``model.basis`` and ``model.robot``)."""
+def plant_params(model, friction_velocity_rad_s: float | None = None,
+                 effects: PlantEffects | None = None, anti_alias_hz: float = 0.0) -> PlantParams:
+    """Plant constants from a :class:`fltune.model.Model` (uses ``model.basis`` and ``model.robot``).
+
+    ``effects`` (default none: today's ideal plant) adds the bench effects' constants
+    (:func:`fltune.sim.effects.bench_constants`); ``anti_alias_hz`` is the strain low-pass corner, Hz.
+    """
     robot = model.robot
     modes = tuple(model.basis)
     n = len(modes)
@@ -147,7 +173,7 @@ def plant_params(model, friction_velocity_rad_s: float | None = None) -> PlantPa
     omega = np.array([m.omega_rad_s for m in modes])
     zeta = np.array([m.damping_ratio for m in modes])
     peak = joint.peak_torque_nm
-    return PlantParams(
+    base = PlantParams(
         n=n,
         m_rr0=j_h + rho_a * L ** 3 / 3.0 + M * L ** 2 + J,
         grav_r=g * (rho_a * L ** 2 / 2.0 + M * L),
@@ -170,6 +196,11 @@ def plant_params(model, friction_velocity_rad_s: float | None = None) -> PlantPa
         shapes=modes,
         encoder_resolution_rad=joint.encoder_resolution_rad,
     )
+    if effects is not None and effects.any:
+        import dataclasses
+        from .effects import bench_constants
+        return dataclasses.replace(base, **bench_constants(robot, base, effects, anti_alias_hz))
+    return base
 
 
 def env_params(pp: PlantParams, obstacles, pushes) -> np.ndarray:
@@ -205,7 +236,8 @@ def default_substeps(pp: PlantParams, sample_period_s: float, obstacles=(),
     lam = np.linalg.eigvals(np.linalg.solve(mass, k)).real
     w_max = math.sqrt(max(lam.max(), 0.0))
     rate = pp.f_coul / (pp.v_eps * pp.m_rr0) + pp.b_visc / pp.m_rr0 + float(np.max(pp.dmp, initial=0.0))
-    w_max = max(w_max, rate, 1e-9)
+    from .effects import bench_rate
+    w_max = max(w_max, rate, bench_rate(pp, omega_h), 1e-9)
     m = max(1, int(math.ceil(sample_period_s * w_max / omega_h)))
     # round up to a short ladder so perturbed (Monte Carlo) plants share compiled fast-path functions
     ladder = (1, 2, 3, 4, 5, 6, 8, 10, 12, 15, 20, 25, 30, 40, 50, 60, 80, 100)
@@ -233,9 +265,10 @@ class Plant:
     """
 
     def __init__(self, n: int, n_obs: int, n_push: int, sample_period_s: float, substeps: int,
-                 split_onset: bool = False):
+                 split_onset: bool = False, effects: PlantEffects | None = None):
         import casadi as ca
         self.n, self.n_obs, self.n_push = n, n_obs, n_push
+        ef = self.effects = effects if effects is not None else PlantEffects()
         self.split_onset = bool(split_onset and n_obs)
         self.sample_period_s, self.substeps = float(sample_period_s), int(substeps)
         lay = PlantLayout(n)
@@ -243,7 +276,9 @@ class Plant:
         nq = n + 1
         q = ca.SX.sym("q", nq)
         qd = ca.SX.sym("qd", nq)
-        x = ca.vertcat(q, qd)
+        xe = ca.SX.sym("xe", ef.n_extra_states)   # bench-effect states (effects.n_extra_states)
+        x = ca.vertcat(q, qd, xe)
+        self.nx = 2 * nq + ef.n_extra_states
         p = ca.SX.sym("p", lay.size)
         e = ca.SX.sym("e", n_obs * (4 + n) + n_push * (1 + n))
         tau = ca.SX.sym("tau")
@@ -263,8 +298,13 @@ class Plant:
         mom = ca.gradient(kin, qd)
         bias = ca.jtimes(mom, q, qd) - ca.gradient(kin, q) + ca.gradient(pot, q)
         # generalised forces
-        fric = P["b_visc"] * thd + P["f_coul"] * ca.tanh(thd / P["v_eps"])
-        gen = ca.vertcat(tau - fric, -P["dmp"] * etad)
+        if not ef.any:
+            fric = P["b_visc"] * thd + P["f_coul"] * ca.tanh(thd / P["v_eps"])
+            gen = ca.vertcat(tau - fric, -P["dmp"] * etad)
+            xe_dot, e_bench = ca.SX(0, 1), 0
+        else:
+            gen_th, xe_dot, e_bench = _bench_forces(ef, P, th, thd, eta, tau, xe)
+            gen = ca.vertcat(gen_th, -P["dmp"] * etad)
         forces, coords = [], []
         for i in range(n_obs):
             o = i * (4 + n)
@@ -290,13 +330,13 @@ class Plant:
         z = ca.mtimes(minv, mrf)
         thdd = (r_th - ca.dot(mrf, y)) / (mass[0, 0] - ca.dot(mrf, z))
         etadd = y - z * thdd
-        xdot = ca.vertcat(qd, thdd, etadd)
+        xdot = ca.vertcat(qd, thdd, etadd, xe_dot)
         self.mass = ca.Function("mass", [x, p], [mass])
         self.ode = ca.Function("ode", [x, tau, on, side, fpush, p, e], [xdot])
         self.contact = ca.Function("contact", [x, on, side, p, e],
                                    [ca.vertcat(*forces) if forces else ca.SX(0, 1)])
         self.coord = ca.Function("coord", [x, e], [ca.vertcat(*coords) if coords else ca.SX(0, 1)])
-        self.energy = ca.Function("energy", [x, p], [kin + pot])
+        self.energy = ca.Function("energy", [x, p], [kin + pot + e_bench])
         w_l = ca.dot(P["phi_L"], eta)
         L = P["length"]
         tip_x = L * ca.cos(th) - w_l * ca.sin(th)
@@ -305,7 +345,7 @@ class Plant:
             ca.dot(P["strain"], eta), tip_x, tip_y, ca.atan2(tip_y, tip_x), w_l)])
         # RK4 over one control period, torque and environment held (ZOH)
         h = self.sample_period_s / self.substeps
-        xk = ca.SX.sym("xk", 2 * nq)
+        xk = ca.SX.sym("xk", self.nx)
         f = self.ode
         def rk4(x0, hh, on_seg):
             k1 = f(x0, tau, on_seg, side, fpush, p, e)
@@ -321,7 +361,7 @@ class Plant:
             # pen = 0+, which a fixed step integrates only to first order. Split the step at the
             # linearly predicted first onset: RK4 over [0, tau*] with the obstacles about to be hit
             # still off (the "before" branch, also at the end point), then over [tau*, h] with them on.
-            eta_k, etad_k = xk[1:nq], xk[nq + 1:]
+            eta_k, etad_k = xk[1:nq], xk[nq + 1:2 * nq]
             t_split = ca.SX(h)
             conds = []
             for i in range(n_obs):
@@ -343,7 +383,7 @@ class Plant:
             xi = self.substep(xi, tau, on, side, fpush, p, e)
         self.step = ca.Function("step", [xk, tau, on, side, fpush, p, e], [xi])
         # one packed input: per-call argument conversion dominates small CasADi calls
-        sizes = [2 * nq, 1, n_obs, n_obs, n_push, lay.size, e.numel()]
+        sizes = [self.nx, 1, n_obs, n_obs, n_push, lay.size, e.numel()]
         z = ca.SX.sym("z", sum(sizes))
         offs = [0]
         for sz in sizes:
@@ -361,9 +401,11 @@ class Plant:
 
 
 def build_plant(n: int, n_obs: int, n_push: int, sample_period_s: float, substeps: int,
-                split_onset: bool = False) -> Plant:
+                split_onset: bool = False, effects: PlantEffects | None = None) -> Plant:
     """Build (or fetch from the in-process cache) the CasADi plant functions."""
     key = (n, n_obs, n_push, float(sample_period_s), int(substeps), bool(split_onset and n_obs))
+    if effects is not None and effects.any:
+        key = key + (effects,)
     pl = _CACHE.get(key)
     if pl is None:
         pl = Plant(*key)
@@ -372,3 +414,48 @@ def build_plant(n: int, n_obs: int, n_push: int, sample_period_s: float, substep
 
 
 _CACHE: dict = {}
+
+
+def _bench_forces(ef, P, th, thd, eta, tau, xe):
+    """Joint generalised force, extra-state derivatives and extra energy of the bench effects.
+
+    Drive chain: command ``tau`` -> current loop (state tau_m) -> torque-speed envelope at the motor
+    speed -> motor side (backlash: own inertia, friction, gear dead zone to the link) -> link, with
+    the end stops on the link angle. Extra states in :attr:`PlantEffects.n_extra_states` order.
+    """
+    import casadi as ca
+    from .actuator import current_loop_rate, envelope_torque
+    from .backlash import gear_energy, gear_torque
+    from .endstop import end_stop_torque
+    from .friction import friction_torque
+    i, dots, energy = 0, [], 0
+    tau_in = tau
+    if ef.current_loop:
+        tau_in = xe[i]
+        dots.append(current_loop_rate(xe[i], tau, P["omega_c"]))
+        i += 1
+    omega_drive = thd
+    if ef.backlash:
+        th_mot, om_mot = xe[i], xe[i + 1]
+        omega_drive = om_mot
+    tau_del = envelope_torque(tau_in, omega_drive, P["tau_peak"], P["tau_stall"], P["omega_0"]) \
+        if ef.envelope else tau_in
+    fric = friction_torque(omega_drive, P["b_visc"], P["f_coul"], P["v_eps"],
+                           P["f_static"] if ef.stribeck else None, P["v_stribeck"])
+    if ef.backlash:
+        delta = th_mot - th
+        tau_g = gear_torque(delta, om_mot - thd, P["backlash"], P["gear_k"], P["gear_c"])
+        dots += [om_mot, (tau_del - fric - tau_g) / P["j_motor"]]
+        energy = energy + 0.5 * P["j_motor"] * om_mot ** 2 + gear_energy(delta, P["backlash"], P["gear_k"])
+        gen_th = tau_g
+        i += 2
+    else:
+        gen_th = tau_del - fric
+    if ef.end_stops:
+        gen_th = gen_th + end_stop_torque(th, thd, P["stop_lo"], P["stop_hi"], P["stop_k"], P["stop_c"])
+        pen = ca.fmax(0, th - P["stop_hi"]) + ca.fmax(0, P["stop_lo"] - th)
+        energy = energy + 0.5 * P["stop_k"] * pen ** 2
+    if ef.anti_alias:
+        dots.append(P["omega_aa"] * (ca.dot(P["strain"], eta) - xe[i]))
+        i += 1
+    return gen_th, (ca.vertcat(*dots) if dots else ca.SX(0, 1)), energy

@@ -50,7 +50,7 @@ def _sample_function(prep, mirror):
     import casadi as ca
     plant, plant_free = prep.plant, prep.plant_free
     n, n_obs, n_push, d = prep.pp.n, prep.n_obs, prep.n_push, prep.delay
-    nx = 2 * (n + 1)
+    nx = plant.nx
     T = plant.sample_period_s
     ctrl = mirror.build()
     ncs = mirror.n_state
@@ -75,8 +75,10 @@ def _sample_function(prep, mirror):
     P_ = plant.layout.unpack(p)
     th, eta = x[0], x[1:n + 1]
     enc_safe = ca.if_else(enc > 0, enc, 1.0)
+    if prep.enc_index:                       # backlash: the encoder is on the motor
+        th = x[prep.enc_index]
     theta_m = ca.if_else(enc > 0, enc_safe * ca.floor(th / enc_safe + 0.5), th)
-    strain_true = ca.dot(P_["strain"], eta)
+    strain_true = x[prep.aa_index] if prep.aa_index else ca.dot(P_["strain"], eta)
     raw = strain_true + noise
     sq_safe = ca.if_else(squant > 0, squant, 1.0)
     strain_m = ca.if_else(squant > 0, sq_safe * ca.floor(raw / sq_safe + 0.5), raw)
@@ -89,7 +91,7 @@ def _sample_function(prep, mirror):
         for i in range(n_obs):   # same rule as simulate.near_contact
             o = i * (4 + n)
             xc, phic = e[o + 1], e[o + 4:o + 4 + n]
-            sd = xc * x[n + 1] + ca.dot(phic, x[n + 2:])
+            sd = xc * x[n + 1] + ca.dot(phic, x[n + 2:2 * n + 2])
             hit = side[i] * coord[i] + (NEAR_PERIODS * T) * ca.fabs(sd) + NEAR_MARGIN_M > 0
             near = ca.logic_or(near, ca.logic_and(on[i] > 0, hit))
     else:
@@ -155,6 +157,8 @@ def build_loop_function(prep, mirror, compile: bool = True):
     key = (prep.pp.n, prep.n_obs, prep.n_push, prep.plant.sample_period_s, prep.substeps,
            prep.substeps_free, prep.delay,
            mirror.structure, compile)
+    if prep.plant.effects.any:
+        key = key + (prep.plant.effects,)
     f = _FUNCS.get(key)
     if f is not None:
         return f
@@ -184,7 +188,7 @@ def simulate_fast(model, controller, scenario, mirror, *, substeps=None,
     f = build_loop_function(prep, mirror, compile)
     n, N1 = pp.n, s.t.size
     from .simulate import quantise
-    theta0_m = float(quantise(prep.x0[0], prep.enc_res))
+    theta0_m = float(quantise(prep.x0[prep.enc_index], prep.enc_res))
     controller.reset(theta0_m)                     # leaves the Python object consistent
     thd = np.array([mirror.compensate(float(v)) for v in s.theta_d])
     U = np.vstack([thd[None, :], s.obstacle_active.T, s.push_force.T, s.strain_noise[None, :]])
@@ -217,7 +221,7 @@ def simulate_fast(model, controller, scenario, mirror, *, substeps=None,
     if not np.all(np.isfinite(Y[:, :-len(mirror.signal_names)])):
         return simulate_reference(model, controller, scenario, substeps=substeps,
                                   friction_velocity_rad_s=friction_velocity_rad_s)
-    nx, no = 2 * (n + 1), prep.n_obs
+    nx, no = prep.x0.size, prep.n_obs
     cols = np.cumsum([0, nx, 1, 1, 5, 1, 1, no, 1, 1])
     Xs, theta_m, strain_m, outs, tau_cmd, tau_app, fc, energy, fine = (
         Y[:, a:b] for a, b in zip(cols[:-1], cols[1:]))

@@ -82,6 +82,9 @@ class SensorOptions:
     strain_bias: float = 0.0
     strain_quantum: float = 0.0
     seed: int = 0
+    #: first-order analogue low-pass of the strain signal before sampling, Hz (0: none); integrated
+    #: with the plant at its sub-steps (fltune.sim.effects, "anti_alias")
+    anti_alias_hz: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -103,6 +106,10 @@ class Scenario:
     name: str = ""
     initial_eta: Any = "static"
     initial_theta_dot_rad_s: float = 0.0
+    #: bench effects of the plant (fltune.sim.effects): "robot" = every effect the robot file
+    #: describes (actuator envelope, current loop, Stribeck, end stops, backlash), "ideal" = none
+    #: (today's ideal motor), or a PlantEffects (that subset of the robot's)
+    plant_effects: Any = "robot"
 
 
 @dataclass(frozen=True)

@@ -73,6 +73,8 @@ class Prepared:
     plant_free: object
     n_obs: int
     n_push: int
+    enc_index: int = 0           # state the encoder reads (motor side with backlash)
+    aa_index: int = 0            # state of the anti-aliased strain (0: none, the modal strain)
 
 
 def initial_state(pp, scenario: Scenario) -> np.ndarray:
@@ -92,10 +94,18 @@ def initial_state(pp, scenario: Scenario) -> np.ndarray:
         if eta0.size != n:
             raise InputError(f"needs {n} values, got {eta0.size}", field="initial_eta",
                              source=scenario.name or "<scenario>")
-    x0 = np.zeros(2 * (n + 1))
+    ef = getattr(pp, "effects", None)
+    x0 = np.zeros(2 * (n + 1) + (ef.n_extra_states if ef is not None else 0))
     x0[0] = th0
     x0[1:n + 1] = eta0
     x0[n + 1] = float(scenario.initial_theta_dot_rad_s)
+    if ef is not None and ef.any:
+        i = 2 * (n + 1) + int(ef.current_loop)   # tau_m starts at 0 (drive just enabled)
+        if ef.backlash:                          # motor centred in the dead zone, same speed
+            x0[i], x0[i + 1] = x0[0], x0[n + 1]
+            i += 2
+        if ef.anti_alias:                        # filter settled on the initial strain
+            x0[i] = _dot(pp.strain, x0[1:n + 1])
     return x0
 
 
@@ -122,7 +132,10 @@ def prepare(model, controller, scenario: Scenario, *, substeps=None,
     from .dynamics import build_plant, default_substeps, env_params, plant_params
     fs = controller_sample_rate(controller, model)
     T = 1.0 / fs
-    pp = plant_params(model, friction_velocity_rad_s)
+    from .effects import resolve_effects
+    effects = resolve_effects(model.robot, getattr(scenario, "plant_effects", "robot"), scenario.sensors)
+    pp = plant_params(model, friction_velocity_rad_s, effects,
+                      float(getattr(scenario.sensors, "anti_alias_hz", 0.0) or 0.0))
     if substeps is None:
         substeps_free = default_substeps(pp, T, (), omega_h=FREE_OMEGA_H)
         substeps = max(substeps_free, default_substeps(pp, T, scenario.obstacles))
@@ -136,20 +149,28 @@ def prepare(model, controller, scenario: Scenario, *, substeps=None,
     h = T / min(substeps, substeps_free)
     if pp.f_coul > 0 and friction_velocity_rad_s is None:
         v_min = pp.f_coul * h / (0.5 * pp.m_rr0)
+        if effects.any:   # the drive-side inertia and the static level set the slope
+            j_drive = pp.j_motor if effects.backlash else pp.m_rr0
+            v_min = max(pp.f_coul, pp.f_static if effects.stribeck else 0.0) * h / (0.5 * j_drive)
         if pp.v_eps < v_min:
             import dataclasses
             pp = dataclasses.replace(pp, v_eps=v_min)
     sampled = sample_scenario(scenario, fs, pp.length)
     plant = build_plant(pp.n, len(scenario.obstacles), len(scenario.pushes), T, substeps,
-                        split_onset=True)
-    plant_free = build_plant(pp.n, len(scenario.obstacles), len(scenario.pushes), T, substeps_free)
+                        split_onset=True, effects=effects)
+    plant_free = build_plant(pp.n, len(scenario.obstacles), len(scenario.pushes), T, substeps_free,
+                             effects=effects)
+    nq2 = 2 * (pp.n + 1)
+    enc_index = nq2 + int(effects.current_loop) if effects.backlash else 0
+    aa_index = nq2 + int(effects.current_loop) + 2 * int(effects.backlash) if effects.anti_alias else 0
     res = pp.encoder_resolution_rad if scenario.sensors.quantise_encoder else None
     return Prepared(pp=pp, pvec=pp.vector(), evec=env_params(pp, scenario.obstacles, scenario.pushes),
                     sampled=sampled, plant=plant, x0=initial_state(pp, scenario),
                     enc_res=float(res or 0.0), strain_quantum=float(scenario.sensors.strain_quantum),
                     delay=int(scenario.delay_samples), substeps=int(substeps),
                     substeps_free=int(substeps_free), plant_free=plant_free,
-                    n_obs=len(scenario.obstacles), n_push=len(scenario.pushes))
+                    n_obs=len(scenario.obstacles), n_push=len(scenario.pushes),
+                    enc_index=enc_index, aa_index=aa_index)
 
 
 def post_outputs(plant, X, active, sides, p, e):
@@ -179,7 +200,7 @@ def simulate_reference(model, controller, scenario: Scenario, *, substeps: int |
                    friction_velocity_rad_s=friction_velocity_rad_s)
     pp, plant, s = prep.pp, prep.plant, prep.sampled
     n, N1 = pp.n, s.t.size
-    X = np.zeros((N1, 2 * (n + 1)))
+    X = np.zeros((N1, prep.x0.size))
     theta_m = np.zeros(N1)
     strain_m = np.zeros(N1)
     tau_cmd = np.zeros(N1)
@@ -192,7 +213,7 @@ def simulate_reference(model, controller, scenario: Scenario, *, substeps: int |
     peak = pp.tau_peak
     geo = [(ob.position_m, ob.angle_rad, pp.phi(ob.position_m)) for ob in scenario.obstacles]
     x = prep.x0.copy()
-    controller.reset(float(quantise(x[0], prep.enc_res)))
+    controller.reset(float(quantise(x[prep.enc_index], prep.enc_res)))
     p, e = prep.pvec, prep.evec
     off = plant.packed_offsets
     z = np.zeros(off[-1])
@@ -203,8 +224,9 @@ def simulate_reference(model, controller, scenario: Scenario, *, substeps: int |
     fine = np.zeros(N1, dtype=bool)
     for k in range(N1):
         X[k] = x
-        theta_m[k] = quantise(x[0], prep.enc_res)
-        strain_m[k] = quantise(_dot(pp.strain, x[1:n + 1]) + s.strain_noise[k], prep.strain_quantum)
+        theta_m[k] = quantise(x[prep.enc_index], prep.enc_res)
+        eps_k = x[prep.aa_index] if prep.aa_index else _dot(pp.strain, x[1:n + 1])
+        strain_m[k] = quantise(eps_k + s.strain_noise[k], prep.strain_quantum)
         on = s.obstacle_active[k]
         if prep.n_obs:
             for i, (xc, alpha, phic) in enumerate(geo):
@@ -241,7 +263,7 @@ def _result(s, X, theta_m, strain_m, outs, tau_cmd, tau_app, fc, energy, signals
     nan = np.full(N1, np.nan)
     return SimResult(
         t=s.t, theta=X[:, 0].copy(), theta_dot=X[:, n + 1].copy(), eta=X[:, 1:n + 1].copy(),
-        eta_dot=X[:, n + 2:].copy(), theta_meas=theta_m, strain=strain_m,
+        eta_dot=X[:, n + 2:2 * n + 2].copy(), theta_meas=theta_m, strain=strain_m,
         strain_true=outs[:, 0].copy(), tip_x=outs[:, 1].copy(), tip_y=outs[:, 2].copy(),
         tip_angle=outs[:, 3].copy(), tip_deflection=outs[:, 4].copy(), theta_d=s.theta_d.copy(),
         torque_cmd=tau_cmd, torque_applied=tau_app, contact_force=fc.sum(axis=1),
