@@ -222,6 +222,15 @@ class ControllerParams:
     deflection_table_offset_rad: tuple[float, ...] = ()
     gravity_compensation_nm: float = 0.0
     actuator_peak_torque_nm: float = math.inf
+    #: first-order low-pass on the PID derivative, Hz (None: unfiltered, today's law); see
+    #: docs/theory-controllers.md, "Derivative filter"
+    derivative_filter_hz: float | None = None
+
+    @property
+    def derivative_time_constant_s(self) -> float | None:
+        """T_f = 1/(2 pi f) of the derivative filter, s (None: no filter)."""
+        f = self.derivative_filter_hz
+        return None if f is None else 1.0 / (2.0 * math.pi * f)
 
     # ------------------------------------------------------------------ validation
     def __post_init__(self) -> None:
@@ -274,6 +283,13 @@ class ControllerParams:
         set_(self, "deflection_table_offset_rad", off)
         set_(self, "gravity_compensation_nm",
              parse_float(self.gravity_compensation_nm, "gravity_compensation_nm", src))
+        if self.derivative_filter_hz is not None:
+            fd = parse_float(self.derivative_filter_hz, "vbpsmc.derivative_filter_hz", src)
+            if not 0 < fd < 0.5 * self.sample_rate_hz:
+                raise InputError(f"must be a frequency in (0, {0.5 * self.sample_rate_hz:g}) Hz "
+                                 f"(below Nyquist), got {fd!r}", field="vbpsmc.derivative_filter_hz",
+                                 source=src)
+            set_(self, "derivative_filter_hz", fd)
 
     # ------------------------------------------------------------------ value semantics
     def __eq__(self, other: object) -> bool:
@@ -333,7 +349,12 @@ class ControllerParams:
                                      "offset_rad": list(self.deflection_table_offset_rad)}},
             "gravity_compensation_nm": self.gravity_compensation_nm,
             "actuator": {"peak_torque_nm": self.actuator_peak_torque_nm},
-        }
+        } | self._derivative_filter_dict()
+
+    def _derivative_filter_dict(self) -> dict[str, Any]:
+        # only when set, so that today's parameter sets (and their hashes) stay as they are
+        return {} if self.derivative_filter_hz is None else {
+            "derivative_filter": {"cutoff_hz": self.derivative_filter_hz}}
 
     @classmethod
     def from_design_dict(cls, d: dict[str, Any], source: str = "<params>") -> "ControllerParams":
@@ -407,6 +428,7 @@ class ControllerParams:
                 deflection_table_theta_rad=th, deflection_table_offset_rad=off,
                 gravity_compensation_nm=num("gravity_compensation_nm"),
                 actuator_peak_torque_nm=num("actuator.peak_torque_nm", allow_inf=True),
+                derivative_filter_hz=_get(d, "derivative_filter.cutoff_hz", source, None),
             )
         except InputError as exc:
             if exc.source == "<params>":
@@ -478,6 +500,7 @@ class ControllerParams:
                 deflection_table_offset_rad=off if mode == "table" else (),
                 gravity_compensation_nm=float(model.rigid.gravity_torque_nm),
                 actuator_peak_torque_nm=robot.joint.peak_torque_nm,
+                derivative_filter_hz=getattr(spec, "derivative_filter_hz", None),
             )
         except InputError as exc:
             raise InputError(exc.detail, field=_ROBOT_KEYS.get(exc.field, exc.field), source=src) from None
@@ -490,4 +513,5 @@ _ROBOT_KEYS = {
     "vbpsmc.torque_limit": "controller.torque_limit", "vbpsmc.velocity_limit": "controller.velocity_limit",
     "vbpsmc.time_constant": "controller.time_constant", "strain_feedback.gain": "controller.strain_gain",
     "actuator.peak_torque_nm": "joint.peak_torque",
+    "vbpsmc.derivative_filter_hz": "controller.derivative_filter_hz",
 }

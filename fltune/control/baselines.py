@@ -48,6 +48,7 @@ class PDSat(Controller):
         self._theta = th
         self._first = True
         self._fault = 0
+        self._dk = 0.0          # filtered derivative d(k-1), N m (derivative filter only)
         tgc = self.params.gravity_compensation_nm * math.cos(th)
         self.signals = self._signals(_NAN, 0.0, 0.0, tgc, tgc, False, False, 0)
 
@@ -84,7 +85,12 @@ class PDSat(Controller):
         T = self._T
         err = thd - theta
         err_prev = (thd - self._theta) if self._first else self._err
-        tau_star = p.kp * err + p.kd * (err - err_prev) / T
+        tf = p.derivative_time_constant_s
+        if tf is None:
+            tau_star = p.kp * err + p.kd * (err - err_prev) / T
+        else:   # d_k = (T_f d_(k-1) + K_d (err_k - err_(k-1))) / (T_f + T)
+            self._dk = (tf * self._dk + p.kd * (err - err_prev)) / (tf + T)
+            tau_star = p.kp * err + self._dk
         F = p.torque_limit_nm
         tau_pd = F if tau_star > F else -F if tau_star < -F else tau_star
         tgc = p.gravity_compensation_nm * math.cos(theta)

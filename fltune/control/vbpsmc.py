@@ -85,6 +85,10 @@ class VBPSMC(Controller):
         self._cgc = p.gravity_compensation_nm
         self._tmax = p.actuator_peak_torque_nm
         self._den = p.kp + p.ki * self._T + p.kd / self._T   # step 6 denominator
+        self._tf = p.derivative_time_constant_s              # None: unfiltered derivative
+        if self._tf is not None:      # filtered derivative: k_p + k_i T + k_d/(T_f + T)
+            self._tfT = self._tf + self._T
+            self._den = p.kp + p.ki * self._T + p.kd / self._tfT
         self._filter = BiquadCascade(p.filter_sos) if p.strain_gain != 0.0 else None
         self._comp = DeflectionCompensator(p)
         self.reset(0.0)
@@ -104,6 +108,7 @@ class VBPSMC(Controller):
         self._theta = th        # last valid measured angle
         self._first = True
         self._fault = 0
+        self._dk = 0.0          # filtered derivative term d(k-1), N m (derivative filter only)
         if self._filter is not None:
             self._filter.reset()
         tgc = self._cgc * _cos(th)
@@ -186,7 +191,12 @@ class VBPSMC(Controller):
             w = -V
         # 3-4. candidate coupling error and PID coupling torque
         e_star = thp + T * w - theta
-        tau_star = self._kp * e_star + self._ki * (a + T * e_star) + self._kd * (e_star - e_prev) / T
+        tf = self._tf
+        if tf is None:
+            tau_star = self._kp * e_star + self._ki * (a + T * e_star) + self._kd * (e_star - e_prev) / T
+        else:   # d_k = (T_f d_(k-1) + K_d (e_k - e_(k-1))) / (T_f + T)
+            tau_star = self._kp * e_star + self._ki * (a + T * e_star) + \
+                (tf * self._dk + self._kd * (e_star - e_prev)) / self._tfT
         # 5-6. torque limit F; on saturation pull the proxy back so the coupling torque is +-F
         if tau_star > F:
             tau_vb = F
@@ -198,9 +208,13 @@ class VBPSMC(Controller):
             tau_vb = tau_star
             sat = False
         if sat:
-            e = (tau_vb - self._ki * a + (self._kd / T) * e_prev) / self._den
+            if tf is None:
+                e = (tau_vb - self._ki * a + (self._kd / T) * e_prev) / self._den
+            else:
+                e = (tau_vb - self._ki * a - (tf * self._dk - self._kd * e_prev) / self._tfT) / self._den
         else:
             e = e_star
+        d_new = 0.0 if tf is None else (tf * self._dk + self._kd * (e - e_prev)) / self._tfT
         # 7. state update
         a_new = a + T * e
         thp_new = theta + e
@@ -222,6 +236,7 @@ class VBPSMC(Controller):
         self._thp = thp_new
         self._e = e
         self._a = a_new
+        self._dk = d_new
         self._thd = thd
         self._theta = theta
         self._first = False

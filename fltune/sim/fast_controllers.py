@@ -45,26 +45,31 @@ class VBPSMCMirror:
         self.has_filter = p.strain_gain != 0.0
         self.n_sec = _sos(p).shape[0] if self.has_filter else 0
         self.proxy_from_reference = getattr(controller, "proxy_start", "measurement") == "reference"
+        self.tf = p.derivative_time_constant_s      # derivative filter (None: off, today's law)
         self.structure = ("vbpsmc", self.has_filter, self.n_sec, self.proxy_from_reference)
+        if self.tf is not None:
+            self.structure = self.structure + ("dfilter",)
         from fltune.control import DeflectionCompensator
         self.compensate = DeflectionCompensator(p)
 
     def param_vector(self) -> np.ndarray:
         p = self.params
         T = p.sample_period_s
-        den = p.kp + p.ki * T + p.kd / T
+        den = p.kp + p.ki * T + p.kd / T if self.tf is None else p.kp + p.ki * T + p.kd / (self.tf + T)
         head = [T, p.kp, p.ki, p.kd, p.torque_limit_nm, p.velocity_limit_rad_s, p.time_constant_s,
                 p.strain_gain, p.gravity_compensation_nm, p.actuator_peak_torque_nm, den]
         sos = _sos(p)[:, [0, 1, 2, 4, 5]].reshape(-1) if self.has_filter else np.zeros(0)
-        return np.concatenate([np.array(head, dtype=float), sos])
+        tail = np.zeros(0) if self.tf is None else np.array([self.tf, self.tf + T])
+        return np.concatenate([np.array(head, dtype=float), sos, tail])
 
     def initial_state(self, theta0: float) -> np.ndarray:
-        # thp, e, a, thd_prev, theta_reset, first, filter z
-        return np.concatenate([[theta0, 0.0, 0.0, theta0, theta0, 1.0], np.zeros(2 * self.n_sec)])
+        # thp, e, a, thd_prev, theta_reset, first, filter z, [filtered derivative d]
+        return np.concatenate([[theta0, 0.0, 0.0, theta0, theta0, 1.0], np.zeros(2 * self.n_sec),
+                               np.zeros(0 if self.tf is None else 1)])
 
     @property
     def n_state(self) -> int:
-        return 6 + 2 * self.n_sec
+        return 6 + 2 * self.n_sec + (0 if self.tf is None else 1)
 
     def build(self):
         import casadi as ca
@@ -73,7 +78,8 @@ class VBPSMCMirror:
         thd = ca.SX.sym("thd")
         theta = ca.SX.sym("theta")
         strain = ca.SX.sym("strain")
-        c = ca.SX.sym("c", 11 + 5 * ns)
+        nd = 0 if self.tf is None else 2
+        c = ca.SX.sym("c", 11 + 5 * ns + nd)
         T, kp, ki, kd, F, V, H, ks, cgc, tmax, den = [c[i] for i in range(11)]
         thp0, e_prev0, a, thd_prev0, th_reset, first = [s[i] for i in range(6)]
         # 0a. strain band-pass (DF2T, scipy sosfilt order), v_c = K_s * BP(eps)
@@ -102,11 +108,19 @@ class VBPSMCMirror:
         w = ca.if_else(w0 > V, V, ca.if_else(w0 < -V, -V, w0))
         # 3-4
         e_star = thp + T * w - theta
-        tau_star = kp * e_star + ki * (a + T * e_star) + kd * (e_star - e_prev) / T
+        if self.tf is None:
+            tau_star = kp * e_star + ki * (a + T * e_star) + kd * (e_star - e_prev) / T
+        else:
+            tf, tfT, dk = c[11 + 5 * ns], c[12 + 5 * ns], s[6 + 2 * ns]
+            tau_star = kp * e_star + ki * (a + T * e_star) + (tf * dk + kd * (e_star - e_prev)) / tfT
         # 5-6
         sat = ca.logic_or(tau_star > F, tau_star < -F)
         tau_vb = ca.if_else(tau_star > F, F, ca.if_else(tau_star < -F, -F, tau_star))
-        e = ca.if_else(sat, (tau_vb - ki * a + (kd / T) * e_prev) / den, e_star)
+        if self.tf is None:
+            e = ca.if_else(sat, (tau_vb - ki * a + (kd / T) * e_prev) / den, e_star)
+        else:
+            e = ca.if_else(sat, (tau_vb - ki * a - (tf * dk - kd * e_prev) / tfT) / den, e_star)
+            z_new.append((tf * dk + kd * (e - e_prev)) / tfT)
         # 7
         a_new = a + T * e
         thp_new = theta + e
@@ -125,40 +139,49 @@ class PDSatMirror:
 
     signal_names = MIRROR_SIGNALS
     nan_signals = ("proxy_angle", "proxy_velocity", "sliding_velocity", "coupling_error", "integral")
-    n_state = 3  # err_prev, theta_reset, first
 
     def __init__(self, controller):
         self.params = controller.params
-        self.structure = ("pdsat",)
+        self.tf = controller.params.derivative_time_constant_s
+        self.n_state = 3 if self.tf is None else 4   # err_prev, theta_reset, first, [d]
+        self.structure = ("pdsat",) if self.tf is None else ("pdsat", "dfilter")
         self.compensate = lambda th: th      # PD-sat uses the raw reference
 
     def param_vector(self) -> np.ndarray:
         p = self.params
-        return np.array([p.sample_period_s, p.kp, p.kd, p.torque_limit_nm, p.gravity_compensation_nm,
-                         p.actuator_peak_torque_nm], dtype=float)
+        head = [p.sample_period_s, p.kp, p.kd, p.torque_limit_nm, p.gravity_compensation_nm,
+                p.actuator_peak_torque_nm]
+        return np.array(head if self.tf is None else head + [self.tf, self.tf + p.sample_period_s],
+                        dtype=float)
 
     def initial_state(self, theta0: float) -> np.ndarray:
-        return np.array([0.0, theta0, 1.0])
+        return np.array([0.0, theta0, 1.0] if self.tf is None else [0.0, theta0, 1.0, 0.0])
 
     def build(self):
         import casadi as ca
-        s = ca.SX.sym("s", 3)
+        s = ca.SX.sym("s", self.n_state)
         thd = ca.SX.sym("thd")
         theta = ca.SX.sym("theta")
         strain = ca.SX.sym("strain")
-        c = ca.SX.sym("c", 6)
+        c = ca.SX.sym("c", 6 if self.tf is None else 8)
         T, kp, kd, F, cgc, tmax = [c[i] for i in range(6)]
         is_first = s[2] > 0.5
         err = thd - theta
         err_prev = ca.if_else(is_first, thd - s[1], s[0])
-        tau_star = kp * err + kd * (err - err_prev) / T
+        if self.tf is None:
+            tau_star = kp * err + kd * (err - err_prev) / T
+            s_new = ca.vertcat(err, s[1], 0.0)
+        else:
+            d_new = (c[6] * s[3] + kd * (err - err_prev)) / c[7]
+            tau_star = kp * err + d_new
+            s_new = ca.vertcat(err, s[1], 0.0, d_new)
         tau_pd = ca.if_else(tau_star > F, F, ca.if_else(tau_star < -F, -F, tau_star))
         tgc = cgc * ca.cos(theta)
         tau_u = tau_pd + tgc
         tau = ca.if_else(tau_u > tmax, tmax, ca.if_else(tau_u < -tmax, -tmax, tau_u))
         sig = ca.vertcat(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, thd, tau_star, tau_pd, tgc, tau_u,
                          tau_pd != tau_star, tau != tau_u)
-        return ca.Function("ctrl", [s, thd, theta, strain, c], [ca.vertcat(err, s[1], 0.0), tau, sig])
+        return ca.Function("ctrl", [s, thd, theta, strain, c], [s_new, tau, sig])
 
 
 def mirror_for(controller):
