@@ -201,8 +201,9 @@ def test_linear_analysis_matches_simulated_ring_down(params):
                          n_modes=len(model.basis))
     la = loop_analysis(smooth, params, margins=False)
     cp = ControllerParams.from_design_dict(params)
+    # the ideal motor (no Stribeck, current loop, end stops: bench effects the linear model leaves out)
     sc = Scenario(duration_s=3.0, reference=SmoothSteps(0.0, (0.1,), (0.2,), (0.3,)),
-                  sensors=SensorOptions(quantise_encoder=False))
+                  sensors=SensorOptions(quantise_encoder=False), plant_effects="ideal")
     res = simulate(smooth, make_controller("vb-psmc", cp), sc)
     sel = (res.t > 1.0) & (res.t < 3.0)
     t, x = res.t[sel] - 1.0, res.strain_true[sel]

@@ -12,7 +12,7 @@ import numpy as np
 
 from . import metrics as M
 
-__all__ = ["free_motion_metrics", "collision_metrics", "free_joint_speed", "human_push_metrics", "robustness_metrics",
+__all__ = ["joint_range_exceeded", "free_motion_metrics", "collision_metrics", "free_joint_speed", "human_push_metrics", "robustness_metrics",
            "final_value", "SERIES_FIELDS", "series_of"]
 
 #: SimResult arrays kept for plots and the report.
@@ -42,6 +42,17 @@ def _finite(res) -> bool:
 def _proxy_speed(res) -> float:
     pv = getattr(res, "signals", {}).get("proxy_velocity") if hasattr(res, "signals") else None
     return M.max_abs(pv) if pv is not None else math.nan
+
+
+def joint_range_exceeded(theta, joint_range) -> float:
+    """How far the joint left ``joint.range`` (rad, >= 0; 0 when it stayed inside).
+
+    With end stops in the plant (fltune/sim/endstop.py) this is the stop's penetration: any value
+    > 0 means the arm hit a stop. NaN angles are ignored (a non-finite run fails ``finite``).
+    """
+    lo, hi = (float(v) for v in joint_range)
+    th = np.asarray(theta, dtype=float)
+    return float(max(0.0, np.nanmax(th) - hi, lo - np.nanmin(th)))
 
 
 def free_joint_speed(t, theta_dot, first_contact_s: float, t_release_s: float) -> float:

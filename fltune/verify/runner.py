@@ -145,9 +145,7 @@ def execute_task(task: SimTask) -> dict[str, Any]:
                   "linear_min_damping_ratio_normalised": la["min_damping_ratio"] /
                   float((task.perturbation or {}).get("damping_factor", 1.0)),
                   "linear_first_mode_damping_ratio": la["first_mode_damping_ratio"]})
-    lo, hi = model.robot.joint.range_rad
-    th = np.asarray(res.theta, dtype=float)
-    m["joint_range_exceeded_rad"] = float(max(0.0, np.nanmax(th) - hi, lo - np.nanmin(th)))
+    m["joint_range_exceeded_rad"] = E.joint_range_exceeded(res.theta, model.robot.joint.range_rad)
     m["method"] = res.method
     m["velocity_limit_rad_s"] = float(p.velocity_limit_rad_s)
     m["torque_limit_nm"] = float(p.torque_limit_nm)
@@ -307,7 +305,7 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
         ex = r["metrics"].get("joint_range_exceeded_rad", 0.0)
         if ex > 0:
             warnings.append(f"{r['scenario']}/{r['key']}: the joint left joint.range by "
-                            f"{math.degrees(ex):.1f} deg (the simulator has no end stops; a real arm would hit them)")
+                            f"{math.degrees(ex):.2f} deg (into the end stop when joint.range is given)")
         series[(r["scenario"], r["key"])] = r.get("series", {})
 
     vtol = req["velocity_tolerance"]
@@ -344,6 +342,12 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
                 "from the turning point after the large push")
         add_max(f"human_push.{fl}.residual_vibration_strain", m["residual_vibration_strain"],
                 "residual_vibration_strain", "1", "after the large and the cyclic push (detrended)")
+    for sc in ("free_motion", "collision", "human_push"):   # issue 12: the joint stays in range
+        if fl in scen_out.get(sc, {}):
+            checks.append(check_max(f"{sc}.{fl}.joint_range_exceeded_rad",
+                                    scen_out[sc][fl]["joint_range_exceeded_rad"], 0.0, "rad",
+                                    "simulation: largest excursion beyond joint.range (end-stop "
+                                    "penetration); 0 = the joint stayed in range"))
     if "robustness" in names:
         worst = aggregate(samples)
         scen_out["robustness"] = {"n_samples": len(samples), "monte_carlo": int(monte_carlo), "seed": int(seed),

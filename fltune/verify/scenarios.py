@@ -132,6 +132,15 @@ def _sim():
     return sim
 
 
+def bench_conditions(robot, scen, *, seed: int = 0):
+    """A nominal scenario as on the bench: the recipe's computation delay
+    (``controller.delay_samples``) and strain chain (noise, ADC step, anti-alias; fltune/sim/sensors.py)."""
+    import dataclasses
+    from fltune.sim.sensors import sensor_options
+    return dataclasses.replace(scen, delay_samples=int(getattr(robot.controller, "delay_samples", 1)),
+                               sensors=sensor_options(robot, seed=seed))
+
+
 def free_motion_spec(robot, params: dict, *, hold_s: float = 2.5, settle_s: float = 1.5,
                      speed_ratios=(0.6, 1.5, 2.0, 0.8), n_steps: int | None = None) -> ScenarioSpec:
     """Fig. 4-5: step-like trajectory through several angles, nominal payload.
@@ -167,7 +176,8 @@ def free_motion_spec(robot, params: dict, *, hold_s: float = 2.5, settle_s: floa
         t += d + hold_s
         prev = b
     ref = SmoothSteps(theta0, tuple(targets), tuple(starts), tuple(durs))
-    scen = sim.Scenario(duration_s=t, reference=ref, initial_theta_rad=theta0, name="free_motion")
+    scen = bench_conditions(robot, sim.Scenario(duration_s=t, reference=ref, initial_theta_rad=theta0,
+                                                name="free_motion"))
     runs = (Run("fl-vb-psmc", "fl-vb-psmc"), Run("vb-psmc-no-deflection", "vb-psmc-no-deflection"),
             Run("vb-psmc", "vb-psmc"))
     steps = [{"t_start_s": t0, "t_end_move_s": h0, "t_end_hold_s": h1, "from_rad": a, "to_rad": b,
@@ -210,8 +220,8 @@ def collision_spec(robot, params: dict, *, torque_limit_nm: float, high_velocity
     ref = SmoothSteps(th0, (th1,), (t_move,), (0.1,))
     L = robot.link.length_m
     obs = sim.Obstacle(angle_rad=th_obs, position_m=L, t_on_s=0.0, t_off_s=t_release)
-    scen = sim.Scenario(duration_s=t_release + recovery_s, reference=ref, obstacles=(obs,),
-                        initial_theta_rad=th0, name="collision")
+    scen = bench_conditions(robot, sim.Scenario(duration_s=t_release + recovery_s, reference=ref,
+                                                obstacles=(obs,), initial_theta_rad=th0, name="collision"))
     F = ("torque_limit_nm", float(torque_limit_nm))
     runs = (Run("fl-vb-psmc", "fl-vb-psmc", (F,)),
             Run("fl-vb-psmc-high-v", "fl-vb-psmc", (F, ("velocity_limit_rad_s", float(high_velocity_rad_s)))),
@@ -306,8 +316,9 @@ def human_push_spec(robot, params: dict, inertia_kg_m2: float, *, seed: int = 0,
     t_cyc = t_release + recovery_s
     pushes.append(sim.Push(L, t_cyc, t_cyc + 3.0, SineBurst(0.5 * F / L, 1.0, t_cyc)))
     duration = t_cyc + 3.0 + settle_s + 1.5
-    scen = sim.Scenario(duration_s=duration, reference=float(th_ref), pushes=tuple(pushes),
-                        initial_theta_rad=float(th_ref), name="human_push")
+    scen = bench_conditions(robot, sim.Scenario(duration_s=duration, reference=float(th_ref),
+                                                pushes=tuple(pushes), initial_theta_rad=float(th_ref),
+                                                name="human_push"), seed=seed)
     runs = (Run("fl-vb-psmc", "fl-vb-psmc"), Run("pd-sat", "pd-sat"))
     meta = {"theta_ref_rad": float(th_ref), "push_positions_m": [float(x1), float(x2), x3, L],
             "large_push": {"position_m": x3, "peak_n": p0, "duration_s": d_big, "t_on_s": t_big,
