@@ -58,6 +58,10 @@ def c_fields(data: dict[str, Any]) -> list[CField]:
     cap = max(n_tab, 1)
     tth = list(data["deflection_table_theta_rad"]) or [0.0]
     toff = list(data["deflection_table_offset_rad"]) or [0.0]
+    extra = []
+    if "derivative_filter_time_constant_s" in data:   # FLTUNE_DERIVATIVE_FILTER (docs/theory-controllers.md)
+        extra.append(_real("derivative_filter_time_constant_s", data["derivative_filter_time_constant_s"],
+                           "T_f of the first-order derivative low-pass, s"))
     return [
         _real("sample_rate_hz", data["sample_rate_hz"], "control rate, Hz"),
         _real("sample_period_s", data["sample_period_s"], "T = 1/sample_rate_hz, s"),
@@ -88,7 +92,7 @@ def c_fields(data: dict[str, Any]) -> list[CField]:
         _int("law", _LAW_CODES[data["control_law"]], "FLTUNE_LAW_*"),
         _int("proxy_start_reference", "1" if data["proxy_start"] == "reference" else "0",
              "1: the first step after a reset puts the proxy on the reference (pid variant)"),
-    ]
+    ] + extra
 
 
 def _env():
@@ -118,6 +122,7 @@ def render_c_files(data: dict[str, Any], precision: str = "float") -> dict[str, 
     env = _env()
     fields = c_fields(data)
     ctx = dict(data=data, precision=precision, fields=fields, n_sos=data["filter_n_sections"],
+               derivative_filter="derivative_filter_time_constant_s" in data,
                table_capacity=max(len(data["deflection_table_theta_rad"]), 1))
     files = {
         "fltune_params.h": env.get_template("fltune_params.h.j2").render(**ctx),

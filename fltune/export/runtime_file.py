@@ -180,6 +180,8 @@ def runtime_data(params: dict[str, Any], *, controller: str = "fl-vb-psmc",
         "gravity_compensation_nm": gc,
         "actuator_peak_torque_nm": tmax,
     }
+    if eff.derivative_time_constant_s is not None:   # only when set: today's exports unchanged
+        out["derivative_filter_time_constant_s"] = eff.derivative_time_constant_s
     out["params_hash"] = canonical_hash(out)
     return out
 

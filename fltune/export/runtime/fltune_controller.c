@@ -67,6 +67,11 @@ void fltune_init(fltune_controller *c, const fltune_params *p)
     c->HT = p->time_constant_s + T;
     c->kd_T = p->kd_nm_s_per_rad / T;
     c->den = p->kp_nm_per_rad + p->ki_nm_per_rad_s * T + p->kd_nm_s_per_rad / T;
+    c->tfT = T;
+#ifdef FLTUNE_DERIVATIVE_FILTER
+    c->tfT = p->derivative_filter_time_constant_s + T;
+    c->den = p->kp_nm_per_rad + p->ki_nm_per_rad_s * T + p->kd_nm_s_per_rad / c->tfT;
+#endif
     c->tab_inv_dx = FLTUNE_ZERO;
     c->tab_umax = (fltune_real)(p->deflection_table_len - 1);
     c->tab_ylast = p->deflection_table_offset_rad[p->deflection_table_len > 0 ? p->deflection_table_len - 1 : 0];
@@ -102,6 +107,7 @@ void fltune_reset(fltune_controller *c, fltune_real theta)
     c->theta_p = theta;
     c->e = FLTUNE_ZERO;
     c->a = FLTUNE_ZERO;
+    c->d = FLTUNE_ZERO;
     c->thd = theta;
     c->theta = theta;
     c->first = 1;
@@ -192,12 +198,22 @@ static fltune_real step_pd_sat(fltune_controller *c, fltune_real theta_d, fltune
     const fltune_real thd = (now & FLTUNE_FAULT_REFERENCE) ? (c->first ? c->theta : c->thd) : theta_d;
     const fltune_real err = thd - theta;
     const fltune_real err_prev = c->first ? (thd - c->theta) : c->e;
+#ifdef FLTUNE_DERIVATIVE_FILTER
+    const fltune_real d = (p->derivative_filter_time_constant_s * c->d +
+                           p->kd_nm_s_per_rad * (err - err_prev)) / c->tfT;
+    const fltune_real tau_star = p->kp_nm_per_rad * err + d;
+    (void)T;
+#else
     const fltune_real tau_star = p->kp_nm_per_rad * err + p->kd_nm_s_per_rad * (err - err_prev) / T;
+#endif
     const fltune_real tau_pd = tau_star > F ? F : (tau_star < -F ? -F : tau_star);
     const fltune_real tgc = p->gravity_compensation_nm * cos_theta;
     const fltune_real tau_u = tau_pd + tgc;
     const fltune_real tau = tau_u > tmax ? tmax : (tau_u < -tmax ? -tmax : tau_u);
     c->e = err;
+#ifdef FLTUNE_DERIVATIVE_FILTER
+    c->d = d;
+#endif
     c->thd = thd;
     c->theta = theta;
     c->first = 0;
@@ -291,19 +307,30 @@ static FLTUNE_ALWAYS_INLINE fltune_real step_psmc(fltune_controller *c, fltune_r
     }
     /* 3-4. candidate coupling error and PID coupling torque */
     e_star = thp + T * w - theta;
+#ifdef FLTUNE_DERIVATIVE_FILTER
+    /* filtered derivative d_k = (T_f d_(k-1) + K_d (e_k - e_(k-1))) / (T_f + T), linear in e_k */
+    tau_star = p->kp_nm_per_rad * e_star + p->ki_nm_per_rad_s * (a + T * e_star) +
+               (p->derivative_filter_time_constant_s * c->d + p->kd_nm_s_per_rad * (e_star - e_prev)) /
+                   c->tfT;
+#define FLTUNE_PULL_BACK(tv) ((tv) - p->ki_nm_per_rad_s * a - \
+    (p->derivative_filter_time_constant_s * c->d - p->kd_nm_s_per_rad * e_prev) / c->tfT) / c->den
+#else
     tau_star = p->kp_nm_per_rad * e_star + p->ki_nm_per_rad_s * (a + T * e_star) +
                p->kd_nm_s_per_rad * (e_star - e_prev) / T;
+#define FLTUNE_PULL_BACK(tv) ((tv) - p->ki_nm_per_rad_s * a + c->kd_T * e_prev) / c->den
+#endif
     /* 5-6. torque limit F; on saturation pull the proxy back so the coupling torque is +-F */
     if (tau_star > F) {
         tau_vb = F;
-        e = (tau_vb - p->ki_nm_per_rad_s * a + c->kd_T * e_prev) / c->den;
+        e = FLTUNE_PULL_BACK(tau_vb);
     } else if (tau_star < -F) {
         tau_vb = -F;
-        e = (tau_vb - p->ki_nm_per_rad_s * a + c->kd_T * e_prev) / c->den;
+        e = FLTUNE_PULL_BACK(tau_vb);
     } else {
         tau_vb = tau_star;
         e = e_star;
     }
+#undef FLTUNE_PULL_BACK
     /* 7. new state */
     a_new = a + T * e;
     thp_new = theta + e;
@@ -320,6 +347,9 @@ static FLTUNE_ALWAYS_INLINE fltune_real step_psmc(fltune_controller *c, fltune_r
         }
     }
     /* commit (the filter state is already updated) */
+#ifdef FLTUNE_DERIVATIVE_FILTER
+    c->d = (p->derivative_filter_time_constant_s * c->d + p->kd_nm_s_per_rad * (e - e_prev)) / c->tfT;
+#endif
     c->theta_p = thp_new;
     c->e = e;
     c->a = a_new;

@@ -52,7 +52,9 @@ typedef struct fltune_controller {
     fltune_real T;          /* sample period, s */
     fltune_real HT;         /* H + T, s */
     fltune_real kd_T;       /* K_d/T, N m/rad */
-    fltune_real den;        /* K_p + K_i T + K_d/T, N m/rad */
+    fltune_real den;        /* K_p + K_i T + K_d/T (filtered derivative: K_d/(T_f + T)), N m/rad */
+    fltune_real tfT;        /* T_f + T, s (FLTUNE_DERIVATIVE_FILTER only) */
+    fltune_real d;          /* filtered derivative term d(k-1), N m (FLTUNE_DERIVATIVE_FILTER only) */
     fltune_real tab_inv_dx; /* deflection table: 1/step, 1/rad (uniform tables) */
     fltune_real tab_umax;   /* deflection table: n - 1 */
     fltune_real tab_ylast;  /* deflection table: last offset, rad */
