@@ -848,10 +848,9 @@ def _read_joint_bench(ctx: _Ctx, d: dict[str, Any], path: str) -> dict[str, Any]
            "backlash_rad": _num_field(ctx, d, path, "backlash_rad"),
            "end_stop_stiffness_nm_rad": _num_field(ctx, d, path, "end_stop_stiffness"),
            "end_stop_damping_nm_s_rad": _num_field(ctx, d, path, "end_stop_damping")}
-    fs, fc = out["static_friction_nm"], _opt(d, "coulomb_friction")
-    if fs is not None and fc is not None and fs < _num_field(ctx, d, path, "coulomb_friction"):
-        raise ctx.fail(f"{path}.static_friction", f"must be >= joint.coulomb_friction "
-                                                  f"({_fmt(fc)} N m), got {_fmt(d['static_friction'])}")
+    fs = out["static_friction_nm"]
+    # F_s below F_c is accepted (friction rising to F_c with speed): identify updates coulomb_friction
+    # from a log and must not turn a valid file invalid
     if out["stribeck_velocity_rad_s"] is not None and fs is None:
         raise ctx.fail(f"{path}.stribeck_velocity", "needs joint.static_friction (the Stribeck level)")
     if (out["supply_voltage_v"] is None) != (out["resistance_ohm"] is None):

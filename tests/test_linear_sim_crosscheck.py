@@ -35,7 +35,9 @@ def test_linear_closed_loop_equals_nonlinear_simulation_small_move():
                           actuator_peak_torque_nm=12.0)
     A = 0.05
     ref = lambda t: A * 0.5 * (1 - math.cos(math.pi * min(t, 0.3) / 0.3))  # noqa: E731
-    sc = Scenario(duration_s=1.0, reference=ref, sensors=SensorOptions(quantise_encoder=False))
+    # the ideal motor: the bench effects (Stribeck, current loop, end stops) are outside the linear model
+    sc = Scenario(duration_s=1.0, reference=ref, sensors=SensorOptions(quantise_encoder=False),
+                  plant_effects="ideal")
     res = simulate(model, make_controller("fl-vb-psmc", cp), sc)
     assert not np.any(res.signals["saturated"])
 

@@ -147,11 +147,12 @@ def prepare(model, controller, scenario: Scenario, *, substeps=None,
         raise InputError(f"must be >= 1, got {substeps!r}", field="substeps")
     # keep the regularised Coulomb slope resolvable by the chosen step (documented in simulator.md)
     h = T / min(substeps, substeps_free)
-    if pp.f_coul > 0 and friction_velocity_rad_s is None:
+    f_level = max(pp.f_coul, pp.f_static if effects.stribeck else 0.0)
+    if f_level > 0 and friction_velocity_rad_s is None:
         v_min = pp.f_coul * h / (0.5 * pp.m_rr0)
         if effects.any:   # the drive-side inertia and the static level set the slope
             j_drive = pp.j_motor if effects.backlash else pp.m_rr0
-            v_min = max(pp.f_coul, pp.f_static if effects.stribeck else 0.0) * h / (0.5 * j_drive)
+            v_min = f_level * h / (0.5 * j_drive)
         if pp.v_eps < v_min:
             import dataclasses
             pp = dataclasses.replace(pp, v_eps=v_min)
