@@ -122,7 +122,6 @@ def render_c_files(data: dict[str, Any], precision: str = "float") -> dict[str, 
     env = _env()
     fields = c_fields(data)
     ctx = dict(data=data, precision=precision, fields=fields, n_sos=data["filter_n_sections"],
-               derivative_filter="derivative_filter_time_constant_s" in data,
                table_capacity=max(len(data["deflection_table_theta_rad"]), 1))
     files = {
         "fltune_params.h": env.get_template("fltune_params.h.j2").render(**ctx),
