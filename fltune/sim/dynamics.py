@@ -61,6 +61,7 @@ DEFAULT_FRICTION_VELOCITY_RAD_S = 1e-2
 _SCALARS = ("m_rr0", "grav_r", "b_visc", "f_coul", "v_eps", "tau_peak", "length")
 _VECTORS = ("m_rf", "k_g", "omega2", "dmp", "strain", "phi_L", "dphi_L")
 _MATRICES = ("M_w", "M_ff", "M_ff_inv")
+from .effects import BENCH_SCALARS as _BENCH, PlantEffects  # noqa: E402  (appended to the vector)
 
 
 @dataclass(frozen=True)
@@ -86,6 +87,22 @@ class PlantParams:
     M_ff_inv: np.ndarray
     shapes: tuple  # the Mode objects (for phi at contact/push points)
     encoder_resolution_rad: float | None = None
+    # bench effects (fltune/sim/effects.py): constants, and which ones the plant includes
+    effects: PlantEffects = PlantEffects()
+    tau_stall: float = 0.0
+    omega_0: float = 1.0
+    omega_c: float = 0.0
+    f_static: float = 0.0
+    v_stribeck: float = 1.0
+    stop_lo: float = 0.0
+    stop_hi: float = 0.0
+    stop_k: float = 0.0
+    stop_c: float = 0.0
+    backlash: float = 0.0
+    gear_k: float = 0.0
+    gear_c: float = 0.0
+    j_motor: float = 0.0
+    omega_aa: float = 0.0
 
     def phi(self, x: float) -> np.ndarray:
         """Mode shapes at x (m), shape (n,)."""
@@ -96,6 +113,7 @@ class PlantParams:
         parts = [np.array([getattr(self, s) for s in _SCALARS], dtype=float)]
         parts += [np.asarray(getattr(self, v), dtype=float).reshape(-1) for v in _VECTORS]
         parts += [np.asarray(getattr(self, m), dtype=float).reshape(-1, order="F") for m in _MATRICES]
+        parts.append(np.array([getattr(self, s) for s in _BENCH], dtype=float))
         return np.concatenate(parts)
 
 
@@ -104,7 +122,7 @@ class PlantLayout:
 
     def __init__(self, n: int):
         self.n = n
-        self.size = len(_SCALARS) + n * len(_VECTORS) + n * n * len(_MATRICES)
+        self.size = len(_SCALARS) + n * len(_VECTORS) + n * n * len(_MATRICES) + len(_BENCH)
 
     def unpack(self, p):
         """Symbolic (or numeric) unpacking: dict name -> scalar / column / n x n matrix."""
@@ -119,6 +137,9 @@ class PlantLayout:
         for m in _MATRICES:
             out[m] = ca.reshape(p[i:i + n * n], n, n)
             i += n * n
+        for s in _BENCH:
+            out[s] = p[i]
+            i += 1
         return out
 
 
@@ -134,8 +155,13 @@ def modal_integrals(modes, rho_a: float, length: float, n_quad: int = 64):
     return phi @ w, phi @ (w * x), (phi * w) @ phi.T
 
 
-def plant_params(model, friction_velocity_rad_s: float | None = None) -> PlantParams:
-    """Plant constants from a :class:`fltune.model.Model` (uses ``model.basis`` and ``model.robot``)."""
+def plant_params(model, friction_velocity_rad_s: float | None = None,
+                 effects: PlantEffects | None = None, anti_alias_hz: float = 0.0) -> PlantParams:
+    """Plant constants from a :class:`fltune.model.Model` (uses ``model.basis`` and ``model.robot``).
+
+    ``effects`` (default none: today's ideal plant) adds the bench effects' constants
+    (:func:`fltune.sim.effects.bench_constants`); ``anti_alias_hz`` is the strain low-pass corner, Hz.
+    """
     robot = model.robot
     modes = tuple(model.basis)
     n = len(modes)
@@ -152,7 +178,7 @@ def plant_params(model, friction_velocity_rad_s: float | None = None) -> PlantPa
     omega = np.array([m.omega_rad_s for m in modes])
     zeta = np.array([m.damping_ratio for m in modes])
     peak = joint.peak_torque_nm
-    return PlantParams(
+    base = PlantParams(
         n=n,
         m_rr0=j_h + rho_a * L ** 3 / 3.0 + M * L ** 2 + J,
         grav_r=g * (rho_a * L ** 2 / 2.0 + M * L),
@@ -175,6 +201,11 @@ def plant_params(model, friction_velocity_rad_s: float | None = None) -> PlantPa
         shapes=modes,
         encoder_resolution_rad=joint.encoder_resolution_rad,
     )
+    if effects is not None and effects.any:
+        import dataclasses
+        from .effects import bench_constants
+        return dataclasses.replace(base, **bench_constants(robot, base, effects, anti_alias_hz))
+    return base
 
 
 def env_params(pp: PlantParams, obstacles, pushes, load_cell=(2.0 * math.pi * 30.0, 0.7)) -> np.ndarray:
@@ -214,7 +245,8 @@ def default_substeps(pp: PlantParams, sample_period_s: float, obstacles=(),
     lam = np.linalg.eigvals(np.linalg.solve(mass, k)).real
     w_max = math.sqrt(max(lam.max(), 0.0))
     rate = pp.f_coul / (pp.v_eps * pp.m_rr0) + pp.b_visc / pp.m_rr0 + float(np.max(pp.dmp, initial=0.0))
-    w_max = max(w_max, rate, float(load_cell_omega), 1e-9)
+    from .effects import bench_rate
+    w_max = max(w_max, rate, float(load_cell_omega), bench_rate(pp, omega_h), 1e-9)
     m = max(1, int(math.ceil(sample_period_s * w_max / omega_h)))
     # round up to a short ladder so perturbed (Monte Carlo) plants share compiled fast-path functions
     ladder = (1, 2, 3, 4, 5, 6, 8, 10, 12, 15, 20, 25, 30, 40, 50, 60, 80, 100)
@@ -252,9 +284,10 @@ class Plant:
     """
 
     def __init__(self, n: int, n_obs: int, n_push: int, sample_period_s: float, substeps: int,
-                 split_onset: bool = False):
+                 split_onset: bool = False, effects: PlantEffects | None = None):
         import casadi as ca
         self.n, self.n_obs, self.n_push = n, n_obs, n_push
+        ef = self.effects = effects if effects is not None else PlantEffects()
         self.split_onset = bool(split_onset and n_obs)
         self.sample_period_s, self.substeps = float(sample_period_s), int(substeps)
         lay = PlantLayout(n)
@@ -262,10 +295,12 @@ class Plant:
         nq = n + 1
         q = ca.SX.sym("q", nq)
         qd = ca.SX.sym("qd", nq)
-        x = ca.vertcat(q, qd)
+        xe = ca.SX.sym("xe", ef.n_extra_states)   # bench-effect states (effects.n_extra_states)
+        x = ca.vertcat(q, qd, xe)
         p = ca.SX.sym("p", lay.size)
         n_lc = LOAD_CELL_STATES if n_obs else 0
-        self.nx, self.nxa = 2 * nq, 2 * nq + n_lc
+        self.nx = 2 * nq + ef.n_extra_states       # plant state incl. the bench-effect states
+        self.nxa = self.nx + n_lc
         e = ca.SX.sym("e", n_obs * (4 + n) + n_push * (1 + n) + (2 if n_obs else 0))
         tau = ca.SX.sym("tau")
         on = ca.SX.sym("on", n_obs)
@@ -284,8 +319,13 @@ class Plant:
         mom = ca.gradient(kin, qd)
         bias = ca.jtimes(mom, q, qd) - ca.gradient(kin, q) + ca.gradient(pot, q)
         # generalised forces
-        fric = P["b_visc"] * thd + P["f_coul"] * ca.tanh(thd / P["v_eps"])
-        gen = ca.vertcat(tau - fric, -P["dmp"] * etad)
+        if not ef.any:
+            fric = P["b_visc"] * thd + P["f_coul"] * ca.tanh(thd / P["v_eps"])
+            gen = ca.vertcat(tau - fric, -P["dmp"] * etad)
+            xe_dot, e_bench = ca.SX(0, 1), 0
+        else:
+            gen_th, xe_dot, e_bench = _bench_forces(ef, P, th, thd, eta, tau, xe)
+            gen = ca.vertcat(gen_th, -P["dmp"] * etad)
         forces, coords = [], []
         for i in range(n_obs):
             o = i * (4 + n)
@@ -311,13 +351,13 @@ class Plant:
         z = ca.mtimes(minv, mrf)
         thdd = (r_th - ca.dot(mrf, y)) / (mass[0, 0] - ca.dot(mrf, z))
         etadd = y - z * thdd
-        xdot = ca.vertcat(qd, thdd, etadd)
+        xdot = ca.vertcat(qd, thdd, etadd, xe_dot)
         self.mass = ca.Function("mass", [x, p], [mass])
         self.ode = ca.Function("ode", [x, tau, on, side, fpush, p, e], [xdot])
         self.contact = ca.Function("contact", [x, on, side, p, e],
                                    [ca.vertcat(*forces) if forces else ca.SX(0, 1)])
         self.coord = ca.Function("coord", [x, e], [ca.vertcat(*coords) if coords else ca.SX(0, 1)])
-        self.energy = ca.Function("energy", [x, p], [kin + pot])
+        self.energy = ca.Function("energy", [x, p], [kin + pot + e_bench])
         w_l = ca.dot(P["phi_L"], eta)
         L = P["length"]
         tip_x = L * ca.cos(th) - w_l * ca.sin(th)
@@ -338,7 +378,7 @@ class Plant:
             f = self.ode
         # RK4 over one control period, torque and environment held (ZOH)
         h = self.sample_period_s / self.substeps
-        nxl = 2 * nq + (3 if n_obs else 0)
+        nxl = self.nx + (3 if n_obs else 0)
         xk = ca.SX.sym("xk", self.nxa)
         xkl = xk[:nxl]
         def rk4(x0, hh, on_seg):
@@ -381,14 +421,14 @@ class Plant:
                 f_onset = ca.fmax(f_onset, ca.if_else(conds[i], ca.fmax(0.0, c * rate_s), 0.0))
         if n_obs:
             # running maxima of the raw and the filtered force at this sub-step's end
-            f_end = self.total_contact(x_next[:2 * nq], on, side, p, e)
+            f_end = self.total_contact(x_next[:self.nx], on, side, p, e)
             if self.split_onset:
                 f_end = ca.fmax(f_end, f_onset)
-            x_next = ca.vertcat(x_next, ca.fmax(xk[nxl], f_end), ca.fmax(xk[nxl + 1], x_next[2 * nq]))
+            x_next = ca.vertcat(x_next, ca.fmax(xk[nxl], f_end), ca.fmax(xk[nxl + 1], x_next[self.nx]))
             # a period starts its maxima from the force at its first instant
-            f0 = self.total_contact(xk[:2 * nq], on, side, p, e)
+            f0 = self.total_contact(xk[:self.nx], on, side, p, e)
             self.period_start = ca.Function("period_start", [xk, on, side, p, e],
-                                            [ca.vertcat(xkl, f0, xk[2 * nq])])
+                                            [ca.vertcat(xkl, f0, xk[self.nx])])
         else:
             self.period_start = None
         self.substep = ca.Function("rk4", [xk, tau, on, side, fpush, p, e], [x_next])
@@ -417,9 +457,11 @@ class Plant:
 
 
 def build_plant(n: int, n_obs: int, n_push: int, sample_period_s: float, substeps: int,
-                split_onset: bool = False) -> Plant:
+                split_onset: bool = False, effects: PlantEffects | None = None) -> Plant:
     """Build (or fetch from the in-process cache) the CasADi plant functions."""
     key = (n, n_obs, n_push, float(sample_period_s), int(substeps), bool(split_onset and n_obs))
+    if effects is not None and effects.any:
+        key = key + (effects,)
     pl = _CACHE.get(key)
     if pl is None:
         pl = Plant(*key)
@@ -428,3 +470,48 @@ def build_plant(n: int, n_obs: int, n_push: int, sample_period_s: float, substep
 
 
 _CACHE: dict = {}
+
+
+def _bench_forces(ef, P, th, thd, eta, tau, xe):
+    """Joint generalised force, extra-state derivatives and extra energy of the bench effects.
+
+    Drive chain: command ``tau`` -> current loop (state tau_m) -> torque-speed envelope at the motor
+    speed -> motor side (backlash: own inertia, friction, gear dead zone to the link) -> link, with
+    the end stops on the link angle. Extra states in :attr:`PlantEffects.n_extra_states` order.
+    """
+    import casadi as ca
+    from .actuator import current_loop_rate, envelope_torque
+    from .backlash import gear_energy, gear_torque
+    from .endstop import end_stop_torque
+    from .friction import friction_torque
+    i, dots, energy = 0, [], 0
+    tau_in = tau
+    if ef.current_loop:
+        tau_in = xe[i]
+        dots.append(current_loop_rate(xe[i], tau, P["omega_c"]))
+        i += 1
+    omega_drive = thd
+    if ef.backlash:
+        th_mot, om_mot = xe[i], xe[i + 1]
+        omega_drive = om_mot
+    tau_del = envelope_torque(tau_in, omega_drive, P["tau_peak"], P["tau_stall"], P["omega_0"]) \
+        if ef.envelope else tau_in
+    fric = friction_torque(omega_drive, P["b_visc"], P["f_coul"], P["v_eps"],
+                           P["f_static"] if ef.stribeck else None, P["v_stribeck"])
+    if ef.backlash:
+        delta = th_mot - th
+        tau_g = gear_torque(delta, om_mot - thd, P["backlash"], P["gear_k"], P["gear_c"])
+        dots += [om_mot, (tau_del - fric - tau_g) / P["j_motor"]]
+        energy = energy + 0.5 * P["j_motor"] * om_mot ** 2 + gear_energy(delta, P["backlash"], P["gear_k"])
+        gen_th = tau_g
+        i += 2
+    else:
+        gen_th = tau_del - fric
+    if ef.end_stops:
+        gen_th = gen_th + end_stop_torque(th, thd, P["stop_lo"], P["stop_hi"], P["stop_k"], P["stop_c"])
+        pen = ca.fmax(0, th - P["stop_hi"]) + ca.fmax(0, P["stop_lo"] - th)
+        energy = energy + 0.5 * P["stop_k"] * pen ** 2
+    if ef.anti_alias:
+        dots.append(P["omega_aa"] * (ca.dot(P["strain"], eta) - xe[i]))
+        i += 1
+    return gen_th, (ca.vertcat(*dots) if dots else ca.SX(0, 1)), energy

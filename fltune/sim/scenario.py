@@ -89,6 +89,9 @@ class SensorOptions:
     seed: int = 0
     load_cell_bandwidth_hz: float = 30.0
     load_cell_damping_ratio: float = 0.7
+    #: first-order analogue low-pass of the strain signal before sampling, Hz (0: none); integrated
+    #: with the plant at its sub-steps (fltune.sim.effects, "anti_alias")
+    anti_alias_hz: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -110,6 +113,10 @@ class Scenario:
     name: str = ""
     initial_eta: Any = "static"
     initial_theta_dot_rad_s: float = 0.0
+    #: bench effects of the plant (fltune.sim.effects): "robot" = every effect the robot file
+    #: describes (actuator envelope, current loop, Stribeck, end stops, backlash), "ideal" = none
+    #: (today's ideal motor), or a PlantEffects (that subset of the robot's)
+    plant_effects: Any = "robot"
 
 
 @dataclass(frozen=True)

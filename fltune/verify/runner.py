@@ -161,9 +161,7 @@ def execute_task(task: SimTask) -> dict[str, Any]:
                   "linear_min_damping_ratio_relative": la["min_damping_ratio"] / zs if zs > 0 else math.nan,
                   "structural_damping_ratio_min": zs,
                   "linear_first_mode_damping_ratio": la["first_mode_damping_ratio"]})
-    lo, hi = model.robot.joint.range_rad
-    th = np.asarray(res.theta, dtype=float)
-    m["joint_range_exceeded_rad"] = float(max(0.0, np.nanmax(th) - hi, lo - np.nanmin(th)))
+    m["joint_range_exceeded_rad"] = E.joint_range_exceeded(res.theta, model.robot.joint.range_rad)
     m["method"] = res.method
     m["velocity_limit_rad_s"] = float(p.velocity_limit_rad_s)
     m["torque_limit_nm"] = float(p.torque_limit_nm)
@@ -323,7 +321,7 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
         ex = r["metrics"].get("joint_range_exceeded_rad", 0.0)
         if ex > 0:
             warnings.append(f"{r['scenario']}/{r['key']}: the joint left joint.range by "
-                            f"{math.degrees(ex):.1f} deg (the simulator has no end stops; a real arm would hit them)")
+                            f"{math.degrees(ex):.2f} deg (into the end stop when joint.range is given)")
         series[(r["scenario"], r["key"])] = r.get("series", {})
 
     checks += nominal_checks(scen_out, req)
@@ -404,4 +402,10 @@ def nominal_checks(scen_out: dict, req) -> list[Check]:
                 "from the turning point after the large push; " + vdet)
         add_max(f"human_push.{fl}.residual_vibration_strain", m["residual_vibration_strain"],
                 "residual_vibration_strain", "1", "after the large and the cyclic push (detrended)")
+    for sc in ("free_motion", "collision", "human_push"):   # issue 12: the joint stays in range
+        if fl in scen_out.get(sc, {}):
+            checks.append(check_max(f"{sc}.{fl}.joint_range_exceeded_rad",
+                                    scen_out[sc][fl]["joint_range_exceeded_rad"], 0.0, "rad",
+                                    "largest excursion beyond joint.range (end-stop penetration); "
+                                    "0 = the joint stayed in range", kind="simulation"))
     return checks
