@@ -137,8 +137,12 @@ def bench_conditions(robot, scen, *, seed: int = 0):
     (``controller.delay_samples``) and strain chain (noise, ADC step, anti-alias; fltune/sim/sensors.py)."""
     import dataclasses
     from fltune.sim.sensors import sensor_options
+    chain = sensor_options(robot, seed=seed)      # only the strain-chain fields; the rest is kept
+    sensors = dataclasses.replace(scen.sensors, strain_noise_std=chain.strain_noise_std,
+                                  strain_quantum=chain.strain_quantum, anti_alias_hz=chain.anti_alias_hz,
+                                  seed=chain.seed)
     return dataclasses.replace(scen, delay_samples=int(getattr(robot.controller, "delay_samples", 1)),
-                               sensors=sensor_options(robot, seed=seed))
+                               sensors=sensors)
 
 
 def free_motion_spec(robot, params: dict, *, hold_s: float = 2.5, settle_s: float = 1.5,
