@@ -134,6 +134,7 @@ class StrainGauge:
     position_m: float                 # from the hub along the link
     gauge_factor: float = 2.0
     bridge: str = "quarter"           # "quarter" | "half" | "full"
+    signal: Any = None                # fltune.strain_signal.StrainSignal (strain_gauge.signal) or None
 
 
 @dataclass(frozen=True)
@@ -151,6 +152,7 @@ class ControllerSpec:
     time_constant_s: float            # H
     pid: PIDGains | None = None       # None: design suggests gains
     strain_gain: float | None = None  # K_s, (rad/s) per unit strain; None: design chooses
+    strain_gain_unit: str = "strain"  # unit strain_gain is given in (strain_gauge.signal units)
 
 
 @dataclass(frozen=True)
@@ -449,9 +451,9 @@ SCHEMA: dict[str, tuple[str, ...]] = {
     "payload": ("mass", "inertia", "mass_range"),
     "joint": ("hub_inertia", "rotor_inertia", "gear_ratio", "peak_torque", "max_speed",
               "viscous_friction", "coulomb_friction", "encoder_counts", "torque_constant", "range"),
-    "strain_gauge": ("position", "gauge_factor", "bridge"),
+    "strain_gauge": ("position", "gauge_factor", "bridge", "signal"),
     "controller": ("sample_rate", "torque_limit", "velocity_limit", "time_constant", "pid",
-                   "strain_gain"),
+                   "strain_gain", "strain_gain_unit"),
     "controller.pid": ("kp", "ki", "kd"),
 }
 
@@ -822,6 +824,15 @@ def _read_gauge(ctx: _Ctx, value: Any, length: float) -> StrainGauge:
     if not pos < length:
         raise ctx.fail(f"{path}.position", f"must lie inside the link (0 < position < "
                                            f"link.length = {_fmt(length)} m), got {_fmt(d['position'])}")
+    if _opt(d, "signal") is not None:
+        # strain_gauge.signal replaces the legacy gauge_factor/bridge keys (aliases while it is absent)
+        from fltune.strain_signal import signal_from_mapping
+        for legacy in ("gauge_factor", "bridge"):
+            if _opt(d, legacy) is not None:
+                raise ctx.fail(f"{path}.{legacy}", f"give it in {path}.signal.{legacy} only (both "
+                                                   f"{path}.{legacy} and {path}.signal are given)")
+        sig = signal_from_mapping(d["signal"], ctx.fail, f"{path}.signal")
+        return StrainGauge(position_m=pos, gauge_factor=sig.gauge_factor, bridge=sig.bridge, signal=sig)
     gf = _num_field(ctx, d, path, "gauge_factor", 2.0)
     bridge = "quarter"
     if _opt(d, "bridge") is not None:
@@ -853,8 +864,12 @@ def _read_controller(ctx: _Ctx, value: Any) -> ControllerSpec:
         pid = PIDGains(kp=_num_field(ctx, g, pp, "kp"), ki=_num_field(ctx, g, pp, "ki"),
                        kd=_num_field(ctx, g, pp, "kd"))
     ks = _num_field(ctx, d, path, "strain_gain", None)
+    ks_unit = "strain"
+    if _opt(d, "strain_gain_unit") is not None:
+        from fltune.strain_signal import SIGNAL_UNITS
+        ks_unit = _choice(ctx, d["strain_gain_unit"], f"{path}.strain_gain_unit", SIGNAL_UNITS)
     return ControllerSpec(sample_rate_hz=fs, torque_limit_nm=f_lim, velocity_limit_rad_s=v_lim,
-                          time_constant_s=h, pid=pid, strain_gain=ks)
+                          time_constant_s=h, pid=pid, strain_gain=ks, strain_gain_unit=ks_unit)
 
 
 def _plain_copy(ctx: _Ctx, value: Any, path: str) -> Any:
@@ -1042,6 +1057,8 @@ def _robot_to_dict(r: Robot) -> dict[str, Any]:
     g = r.strain_gauge
     gauge = {"position": float(g.position_m), "gauge_factor": float(g.gauge_factor),
              "bridge": g.bridge}
+    if getattr(g, "signal", None) is not None:
+        gauge = {"position": float(g.position_m), "signal": g.signal.to_dict()}
     c = r.controller
     ctrl: dict[str, Any] = {"sample_rate": float(c.sample_rate_hz),
                             "torque_limit": float(c.torque_limit_nm),
@@ -1051,6 +1068,8 @@ def _robot_to_dict(r: Robot) -> dict[str, Any]:
         ctrl["pid"] = {"kp": float(c.pid.kp), "ki": float(c.pid.ki), "kd": float(c.pid.kd)}
     if c.strain_gain is not None:
         ctrl["strain_gain"] = float(c.strain_gain)
+    if getattr(c, "strain_gain_unit", "strain") != "strain":
+        ctrl["strain_gain_unit"] = c.strain_gain_unit
     out: dict[str, Any] = {}
     if r.name is not None:
         out["name"] = r.name

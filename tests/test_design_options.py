@@ -55,15 +55,15 @@ def test_pid_rule_places_a_triple_pole_on_the_rigid_model():
     assert np.allclose(roots, -wb, atol=1e-3 * wb)
 
 
-def test_pid_rule_used_without_robot_pid_keeps_bandwidth_below_first_mode(model):
+def test_auto_pid_used_without_robot_pid_keeps_bandwidth_below_first_mode(model):
     from fltune.design import design_parameters
     robot = model.robot
     r2 = dataclasses.replace(robot, controller=dataclasses.replace(robot.controller, pid=None))
     p = design_parameters(dataclasses.replace(model, robot=r2), payload_points=1, circle=False)
     vb = p["vbpsmc"]
-    assert vb["pid_source"].startswith("rule")
+    assert vb["pid_source"].startswith("auto") and vb["pid_mode"] == "auto"
     J = model.rigid.inertia_kg_m2
-    assert math.sqrt(vb["kp"] / (3 * J)) < 2 * math.pi * p["per_payload"][0]["first_mode_hz"] / 4
+    assert math.sqrt(vb["kp"] / J) < 2 * math.pi * p["per_payload"][0]["first_mode_hz"] / 2
     assert p["margins"]["joint_loop"]["gm_db"] > 6 and p["margins"]["joint_loop"]["pm_deg"] > 30
 
 

@@ -81,8 +81,12 @@ def test_first_mode_damping_clearly_above_open_loop_on_paper_recipe(paper_design
     assert sf["damping_ratio"] > 2.0 * sf["damping_ratio_open"]
     for row in paper_design.params["per_payload"]:
         assert row["damping_ratio"] > row["damping_ratio_open"]
-    # continuous twin agrees with the discrete design model
-    nom = [r for r in paper_design.params["per_payload"] if r["payload_mass_kg"] == 0.02][0]
+    # continuous twin agrees with the discrete design model without the torque delay (the twin has
+    # none; the recipe's one-sample delay of the default design model lowers the damping)
+    from fltune.design import design
+    from fltune.model import load_model
+    nd = design(load_model(RECIPE), payload_points=1, circle=False, delay=False).params
+    nom = nd["per_payload"][0]
     assert nom["damping_ratio_continuous"] == pytest.approx(nom["damping_ratio"], rel=0.1)
 
 
