@@ -66,7 +66,8 @@ def test_all_contract_keys_and_reload(json_run):
 def test_plots_written(json_run):
     _, out = json_run
     names = sorted(p.name for p in (out / "plots").iterdir())
-    assert names == ["bode.png", "damping_vs_gain.png", "offset_map.png", "root_locus.png"]
+    assert names == ["bode.png", "damping_vs_gain.png", "filter_bode.png", "joint_sensitivity.png",
+                     "nyquist.png", "offset_map.png", "root_locus.png"]
     assert all((out / "plots" / n).stat().st_size > 1000 for n in names)
 
 

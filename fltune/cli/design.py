@@ -28,7 +28,9 @@ __all__ = ["command"]
               help="Payloads sampled over payload.mass_range (nominal always included).")
 @click.option("--modes", "n_modes", type=int, default=None,
               help="Use only the first N modes of the model (1..modes in the model) [default: all].")
-@click.option("--delay", is_flag=True, help="One-sample torque delay in the discrete design model.")
+@click.option("--delay/--no-delay", default=None,
+              help="One-sample torque delay in the discrete design model [default: the recipe's "
+                   "controller.delay_samples, 1 if absent].")
 @click.option("--damping-floor", type=float, default=None,
               help="Minimum damping ratio of every closed-loop pole, in [0, 1) [default: half the smallest "
                    "open-loop one, at most 0.005].")
@@ -36,10 +38,15 @@ __all__ = ["command"]
               help="Peak |v_c| allowed during the reference manoeuvre, as a fraction of V, in (0, 1].")
 @click.option("--keep-strain-gain", is_flag=True,
               help="Use the robot file's controller.strain_gain as given (checked, not optimised).")
+@click.option("--pid", "pid_mode", type=click.Choice(["keep", "auto"]), default=None,
+              help="keep: the robot file's controller.pid; auto: gains whose rigid coupling holds V "
+                   "(overshoot <= requirements.velocity_tolerance), PM >= 45 deg, GM >= 6 dB with "
+                   "the delay [default: keep when the file gives gains, else auto].")
 @click.option("--no-circle", is_flag=True, help="Skip the circle-criterion LMI.")
 @handle_errors
 def command(model_file, output, as_json, plots, certified, filter_order, human_band_hz, band_ratio,
-            payload_points, n_modes, delay, damping_floor, vc_fraction, keep_strain_gain, no_circle):
+            payload_points, n_modes, delay, damping_floor, vc_fraction, keep_strain_gain, pid_mode,
+            no_circle):
     """Model -> band-pass, strain gain K_s, deflection map, VB-PSMC parameters.
 
     MODEL_FILE is a model file from `fltune identify` or a robot file (identified on the fly).
@@ -53,7 +60,7 @@ def command(model_file, output, as_json, plots, certified, filter_order, human_b
     res = design(model, order=filter_order, human_band_hz=human_band_hz, band_ratio=band_ratio,
                  certified=certified, payload_points=payload_points, n_modes=n_modes, delay=delay,
                  damping_floor=damping_floor, vc_fraction=vc_fraction,
-                 keep_strain_gain=keep_strain_gain, circle=not no_circle)
+                 keep_strain_gain=keep_strain_gain, pid=pid_mode, circle=not no_circle)
     params = res.params
     text = dump_json(params) if as_json else dump_yaml(params)
     if plots:
@@ -86,7 +93,7 @@ def summary(p: dict) -> str:
         f"  band-pass      {f['low_hz']:.3f} - {f['high_hz']:.3f} Hz, centre {f['center_hz']:.3f} Hz, "
         f"order {f['order']}",
         f"  K_s            {sf['gain']:.5g} (rad/s)/strain, sign {sf['sign']:+d}, binding: "
-        f"{sf['binding_constraint']}",
+        f"{sf['binding_constraint']}; source: {sf.get('source', '?')}",
         f"  small-gain     |K_s| < {sf['small_gain_bound']:.5g}: "
         f"{'certified' if sf['certified'] else 'NOT certified'}",
         f"  first mode     zeta {sf['damping_ratio_open']:.4f} -> {sf['damping_ratio']:.4f} (nominal), "
@@ -107,6 +114,15 @@ def summary(p: dict) -> str:
     cd = p["certificates"].get("circle_discrete")
     if cd:
         lines.append(f"  circle (disc.) {cd['detail']}")
+    if sf.get("signal_unit") not in (None, "strain"):
+        lines.insert(3, f"  K_s (signal)   {sf['gain_signal']:.6g} (rad/s)/{sf['signal_unit']} "
+                        f"({sf['signal_per_strain']:.6g} {sf['signal_unit']} per strain)")
+    on, ow = sf.get("optimum_nominal_payload"), sf.get("optimum_worst_payload")
+    if on and ow:
+        lines.insert(3, f"  K_s optimum    nominal payload {on['payload_mass_kg']:g} kg: {on['gain']:.5g} "
+                        f"(limit {on['limit_constraint']} at {on['feasible_max_gain']:.5g}); payload range: "
+                        f"{ow['gain']:.5g} (limit {ow['limit_constraint']} at {ow['feasible_max_gain']:.5g}, "
+                        f"payload {ow['binding_payload_mass_kg']} kg)")
     for w in p["warnings"]:
         lines.append(f"  warning: {w}")
     return "\n".join(lines)
