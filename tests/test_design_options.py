@@ -103,5 +103,6 @@ def test_worst_payload_joint_margins_match_verify_linear_analysis():
     worst = params["margins"]["joint_loop_worst_payload"]
     assert worst["pm_deg"] <= params["margins"]["joint_loop"]["pm_deg"] + 1e-9
     m = build_model(robot.with_payload_mass(worst["pm_payload_mass_kg"]))
-    ref = loop_analysis(m, params)["joint_margins"]
+    # the design model holds the recipe's torque delay (controller.delay_samples, default 1)
+    ref = loop_analysis(m, params, delay=params["design_model"]["delay_samples"] > 0)["joint_margins"]
     assert worst["pm_deg"] == pytest.approx(ref["pm_deg"], abs=0.5)
