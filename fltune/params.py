@@ -222,6 +222,14 @@ class ControllerParams:
     deflection_table_offset_rad: tuple[float, ...] = ()
     gravity_compensation_nm: float = 0.0
     actuator_peak_torque_nm: float = math.inf
+    # strain signal chain (fltune.strain_signal): raw = sign * signal_per_strain * eps + offset
+    strain_signal_per_strain: float = 1.0
+    strain_signal_offset: float = 0.0
+    strain_signal_sign: float = 1.0
+    # payload schedule of the deflection map (fltune.deflection_schedule); empty: none
+    deflection_schedule_payload_kg: tuple[float, ...] = ()
+    deflection_schedule_offset_rad: tuple[tuple[float, ...], ...] = ()
+    deflection_schedule_coefficient_rad: tuple[float, ...] = ()
 
     # ------------------------------------------------------------------ validation
     def __post_init__(self) -> None:
@@ -274,6 +282,43 @@ class ControllerParams:
         set_(self, "deflection_table_offset_rad", off)
         set_(self, "gravity_compensation_nm",
              parse_float(self.gravity_compensation_nm, "gravity_compensation_nm", src))
+        self._validate_signal_and_schedule(src)
+
+    def _validate_signal_and_schedule(self, src: str) -> None:
+        """Signal chain (positive finite factor, finite offset, sign +-1) and the payload schedule
+        (strictly increasing payloads, one row per payload as long as the table)."""
+        set_ = object.__setattr__
+        spc = parse_float(self.strain_signal_per_strain, "strain_feedback.signal_per_strain", src)
+        if spc <= 0:
+            raise InputError(f"must be > 0, got {spc!r}", field="strain_feedback.signal_per_strain",
+                             source=src)
+        set_(self, "strain_signal_per_strain", spc)
+        set_(self, "strain_signal_offset",
+             parse_float(self.strain_signal_offset, "strain_feedback.signal_offset", src))
+        sg = parse_float(self.strain_signal_sign, "strain_feedback.signal_sign", src)
+        if sg not in (1.0, -1.0):
+            raise InputError(f"must be 1 or -1, got {sg!r}", field="strain_feedback.signal_sign",
+                             source=src)
+        set_(self, "strain_signal_sign", sg)
+        key = "deflection.payload_schedule"
+        ms = tuple(parse_float(v, f"{key}.payload_kg", src) for v in self.deflection_schedule_payload_kg)
+        rows = tuple(tuple(parse_float(v, f"{key}.offset_rad", src) for v in r)
+                     for r in self.deflection_schedule_offset_rad)
+        cs = tuple(parse_float(v, f"{key}.coefficient_rad", src)
+                   for v in self.deflection_schedule_coefficient_rad)
+        if any(b <= a for a, b in zip(ms, ms[1:])):
+            raise InputError("must be strictly increasing", field=f"{key}.payload_kg", source=src)
+        if ms and (len(rows) != len(ms) or any(len(r) != len(self.deflection_table_theta_rad)
+                                               for r in rows)):
+            raise InputError(f"must hold one row per payload ({len(ms)}), each as long as "
+                             f"deflection.table.theta_rad ({len(self.deflection_table_theta_rad)})",
+                             field=f"{key}.offset_rad", source=src)
+        if cs and len(cs) != len(ms):
+            raise InputError(f"must have one entry per payload ({len(ms)})",
+                             field=f"{key}.coefficient_rad", source=src)
+        set_(self, "deflection_schedule_payload_kg", ms)
+        set_(self, "deflection_schedule_offset_rad", rows)
+        set_(self, "deflection_schedule_coefficient_rad", cs)
 
     # ------------------------------------------------------------------ value semantics
     def __eq__(self, other: object) -> bool:
@@ -317,7 +362,7 @@ class ControllerParams:
         ``from_design_dict(p.to_dict()) == p``. Infinite values stay ``float('inf')``; JSON writers
         turn them into the string ``"inf"``.
         """
-        return {
+        d = {
             "schema": PARAMS_SCHEMA,
             "sample_rate_hz": self.sample_rate_hz,
             "filter": {"sos": [[float(v) for v in row] for row in self.filter_sos],
@@ -334,6 +379,21 @@ class ControllerParams:
             "gravity_compensation_nm": self.gravity_compensation_nm,
             "actuator": {"peak_torque_nm": self.actuator_peak_torque_nm},
         }
+        return self._merge_signal_and_schedule(d)
+
+    def _merge_signal_and_schedule(self, d: dict[str, Any]) -> dict[str, Any]:
+        """Signal chain and payload schedule keys, merged into :meth:`to_dict`'s layout."""
+        sf = d["strain_feedback"]
+        sf.update({"gain_signal": self.strain_gain / self.strain_signal_per_strain,
+                   "signal_per_strain": self.strain_signal_per_strain,
+                   "signal_offset": self.strain_signal_offset,
+                   "signal_sign": int(self.strain_signal_sign)})
+        if self.deflection_schedule_payload_kg:
+            d["deflection"]["payload_schedule"] = {
+                "payload_kg": list(self.deflection_schedule_payload_kg),
+                "offset_rad": [list(r) for r in self.deflection_schedule_offset_rad],
+                "coefficient_rad": list(self.deflection_schedule_coefficient_rad)}
+        return d
 
     @classmethod
     def from_design_dict(cls, d: dict[str, Any], source: str = "<params>") -> "ControllerParams":
@@ -395,8 +455,19 @@ class ControllerParams:
                     raise InputError(f"must be a list of numbers, got {raw!r}", field=key, source=source)
             th = tuple(parse_float(v, "deflection.table.theta_rad", source) for v in th_raw)
             off = tuple(parse_float(v, "deflection.table.offset_rad", source) for v in off_raw)
+        sched = (defl or {}).get("payload_schedule") if isinstance(defl, dict) else None
+        if sched is not None and not isinstance(sched, dict):
+            raise InputError(f"must be a mapping, got {sched!r}", field="deflection.payload_schedule",
+                             source=source)
+        sched = sched or {}
         try:
             return cls(
+                strain_signal_per_strain=num("strain_feedback.signal_per_strain", default=1.0),
+                strain_signal_offset=num("strain_feedback.signal_offset", default=0.0),
+                strain_signal_sign=num("strain_feedback.signal_sign", default=1.0),
+                deflection_schedule_payload_kg=tuple(sched.get("payload_kg", ()) or ()),
+                deflection_schedule_offset_rad=tuple(tuple(r) for r in (sched.get("offset_rad", ()) or ())),
+                deflection_schedule_coefficient_rad=tuple(sched.get("coefficient_rad", ()) or ()),
                 sample_rate_hz=num("sample_rate_hz"),
                 kp=num("vbpsmc.kp"), ki=num("vbpsmc.ki"), kd=num("vbpsmc.kd"),
                 torque_limit_nm=num("vbpsmc.torque_limit", allow_inf=True),
@@ -450,7 +521,10 @@ class ControllerParams:
                              "(give controller.pid {kp, ki, kd} or run fltune design)",
                              field="controller.pid", source=src)
         fs = parse_float(spec.sample_rate_hz, "controller.sample_rate", src)
-        k_s = 0.0 if spec.strain_gain is None else parse_float(spec.strain_gain, "controller.strain_gain", src)
+        from fltune.strain_signal import robot_signal, strain_gain_in_m_per_m
+        k_s = 0.0 if spec.strain_gain is None else parse_float(strain_gain_in_m_per_m(robot),
+                                                              "controller.strain_gain", src)
+        sig = robot_signal(robot)
         sos = np.zeros((0, 6))
         if k_s != 0.0:
             from scipy import signal
@@ -478,6 +552,8 @@ class ControllerParams:
                 deflection_table_offset_rad=off if mode == "table" else (),
                 gravity_compensation_nm=float(model.rigid.gravity_torque_nm),
                 actuator_peak_torque_nm=robot.joint.peak_torque_nm,
+                strain_signal_per_strain=sig.signal_per_strain, strain_signal_offset=sig.offset,
+                strain_signal_sign=float(sig.sign),
             )
         except InputError as exc:
             raise InputError(exc.detail, field=_ROBOT_KEYS.get(exc.field, exc.field), source=src) from None

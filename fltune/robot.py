@@ -452,6 +452,9 @@ SCHEMA: dict[str, tuple[str, ...]] = {
     "joint": ("hub_inertia", "rotor_inertia", "gear_ratio", "peak_torque", "max_speed",
               "viscous_friction", "coulomb_friction", "encoder_counts", "torque_constant", "range"),
     "strain_gauge": ("position", "gauge_factor", "bridge", "signal"),
+    "strain_gauge.signal": ("unit", "bridge", "gauge_factor", "excitation_v", "amplifier_gain",
+                            "adc_bits", "adc_range_v", "offset", "sign", "noise_rms",
+                            "noise_density_v_per_sqrt_hz", "anti_alias_hz"),  # fltune.strain_signal
     "controller": ("sample_rate", "torque_limit", "velocity_limit", "time_constant", "pid",
                    "strain_gain", "strain_gain_unit"),
     "controller.pid": ("kp", "ki", "kd"),

@@ -42,8 +42,19 @@ joint:
 
 strain_gauge:
   position: 0.1                # m from the hub
-  gauge_factor: 2.1
-  bridge: full                 # four active arms (bending, temperature-compensated)
+  signal:                      # what the firmware reads (docs/robot-description.md, strain_gauge.signal)
+    unit: counts               # [assumption] a 16-bit ADC behind a bridge amplifier
+    bridge: full               # four active arms (bending, temperature-compensated)
+    gauge_factor: 2.1          # [assumption] constantan foil gauge
+    excitation_v: 5.0          # [assumption] V, bridge excitation
+    amplifier_gain: 200        # [assumption] V/V, instrumentation amplifier
+    adc_bits: 16               # [assumption] ADC resolution
+    adc_range_v: 10.0          # [assumption] V, full-scale span (bipolar +-5 V)
+    offset: 32768              # [assumption] counts at zero strain: mid-scale of the bipolar ADC
+    sign: 1                    # [assumption] tension on the upper face reads positive
+    noise_rms: 2.0             # [assumption] counts rms at the ADC (bench-realism helpers)
+    noise_density_v_per_sqrt_hz: 1.0e-8   # [assumption] amplifier input noise, V/sqrt(Hz)
+    anti_alias_hz: 300         # [assumption] Hz, anti-alias filter before the ADC
 
 gravity: 9.81
 boundary: clamped
@@ -74,6 +85,7 @@ controller:
     #   2.47 rad/s at V = 2). Cost: one encoder count through the derivative is kd/T * 3.8e-6 rad
     #   = 1.5 N m = 6 % of F. ki: integral time kp/ki = 10 s, for the gravity-compensation error of
     #   a tool other than the nominal one (up to 4.9 N m over the mass range).
+  strain_gain_unit: strain     # [assumption] K_s below is in rad/s per m/m (design also reports it per count)
   strain_gain: 1150            # K_s, (rad/s) per unit strain: design's damping-optimal proposal for
                                # these gains (first mode 0.11 -> 0.28 nominal). Reported and checked
                                # by design, used only with --keep-strain-gain. The sign follows the

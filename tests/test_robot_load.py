@@ -65,7 +65,8 @@ def test_to_dict_is_plain_si(path):
         assert type(v) in (float, int, str), (where, v)
         if type(v) is str:
             assert where in (".link.material", ".link.section.shape", ".strain_gauge.bridge",
-                             ".boundary"), (where, v)
+                             ".boundary", ".strain_gauge.signal.unit", ".strain_gauge.signal.bridge",
+                             ".controller.strain_gain_unit"), (where, v)
 
 
 def test_every_schema_field_appears_in_some_recipe():

@@ -71,6 +71,11 @@ class Controller:
     def step(self, theta_d: float, theta: float, strain: float) -> float:  # pragma: no cover
         raise NotImplementedError
 
+    def set_payload(self, mass_kg: float) -> bool:
+        """Tell the controller the payload it carries (kg); a controller without a payload-scheduled
+        deflection map ignores it and returns False."""
+        return False
+
     def state(self) -> tuple:  # pragma: no cover - interface
         """Every internal state variable, as a flat tuple of floats/ints (for tests and mirrors)."""
         raise NotImplementedError

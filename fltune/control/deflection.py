@@ -36,13 +36,36 @@ def table_offset(theta_d: float, xs: tuple[float, ...], ys: tuple[float, ...]) -
 class DeflectionCompensator:
     """``theta_d -> theta_d + theta_e(theta_d)`` for one parameter set (stateless)."""
 
-    __slots__ = ("mode", "_c", "_xs", "_ys")
+    __slots__ = ("mode", "_c", "_xs", "_ys", "_ms", "_rows", "_cs")
 
     def __init__(self, params):
         self.mode = params.deflection_mode
         self._c = float(params.deflection_coefficient_rad)
         self._xs = tuple(params.deflection_table_theta_rad)
         self._ys = tuple(params.deflection_table_offset_rad)
+        self._ms = tuple(getattr(params, "deflection_schedule_payload_kg", ()))
+        self._rows = tuple(getattr(params, "deflection_schedule_offset_rad", ()))
+        self._cs = tuple(getattr(params, "deflection_schedule_coefficient_rad", ()))
+
+    @property
+    def scheduled(self) -> bool:
+        """True when the parameter set carries a payload schedule."""
+        return bool(self._ms)
+
+    def set_payload(self, mass_kg: float) -> bool:
+        """Switch the offset map to payload ``mass_kg`` (kg): the table row (and the first-order
+        coefficient) interpolated linearly in mass between the schedule's rows, clamped at its ends
+        (fltune.deflection_schedule.interpolate_row). Returns False (nothing changed) without a
+        schedule or for a non-finite mass."""
+        from fltune.deflection_schedule import interpolate_row
+
+        m = float(mass_kg)
+        if not self._ms or not math.isfinite(m):
+            return False
+        self._ys = tuple(interpolate_row(m, self._ms, self._rows))
+        if self._cs:
+            self._c = interpolate_row(m, self._ms, [(c,) for c in self._cs])[0]
+        return True
 
     def offset(self, theta_d: float) -> float:
         """``theta_e(theta_d)``, rad."""

@@ -119,6 +119,21 @@ class VBPSMC(Controller):
         z = self._filter.state() if self._filter is not None else ()
         return (self._thp, self._e, self._a, self._thd, self._theta, self._first, self._fault) + z
 
+    # ------------------------------------------------------------------ payload, raw signal
+    def set_payload(self, mass_kg: float) -> bool:
+        """Payload the arm carries now (kg): the deflection map (eq. 15) switches to it by the
+        payload schedule (docs/design.md). Without a schedule, or for a non-finite mass, nothing
+        changes and False is returned; without a call the nominal map is used."""
+        return self._comp.set_payload(mass_kg)
+
+    def step_signal(self, theta_d: float, theta: float, raw: float) -> float:
+        """:meth:`step` with the raw strain reading (``strain_gauge.signal`` unit): the offset is
+        subtracted and the sign applied, ``eps = sign (raw - offset) / signal_per_strain``."""
+        p = self.params
+        return self.step(theta_d, theta,
+                         p.strain_signal_sign * (float(raw) - p.strain_signal_offset)
+                         / p.strain_signal_per_strain)
+
     # ------------------------------------------------------------------ one sample
     def step(self, theta_d: float, theta: float, strain: float) -> float:
         """One control sample; returns the joint torque command, N m (after the actuator clamp).
