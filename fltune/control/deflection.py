@@ -60,7 +60,7 @@ class DeflectionCompensator:
         from fltune.deflection_schedule import interpolate_row
 
         m = float(mass_kg)
-        if not self._ms or not math.isfinite(m):
+        if len(self._ms) < 2 or not math.isfinite(m):
             return False
         self._ys = tuple(interpolate_row(m, self._ms, self._rows))
         if self._cs:

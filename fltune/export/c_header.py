@@ -68,8 +68,9 @@ def c_fields(data: dict[str, Any]) -> list[CField]:
         _real("velocity_limit_rad_s", data["velocity_limit_rad_s"],
               "V, proxy velocity bound, rad/s (eq. 10)"),
         _real("time_constant_s", data["time_constant_s"], "H, sliding-manifold time constant, s (eq. 17)"),
-        _real("strain_gain", data["strain_gain_rad_s_per_strain"],
-              "K_s, (rad/s) per unit strain (eq. 32)"),
+        _real("strain_gain", data.get("strain_gain_signal", data["strain_gain_rad_s_per_strain"]),
+              f"K_s, (rad/s) per {data.get('strain_signal_unit', 'strain')} of the raw reading (eq. 32; "
+              f"{data['strain_gain_rad_s_per_strain']!r} (rad/s) per unit strain)"),
         _array("sos_cmsis", data["filter_sos_cmsis"], "[FLTUNE_N_SOS][5]",
                "band-pass stages {b0, b1, b2, -a1, -a2} (CMSIS-DSP order, scipy a1, a2 negated); "
                f"{data['filter_low_hz']!r}-{data['filter_high_hz']!r} Hz", width=5),
@@ -88,6 +89,29 @@ def c_fields(data: dict[str, Any]) -> list[CField]:
         _int("law", _LAW_CODES[data["control_law"]], "FLTUNE_LAW_*"),
         _int("proxy_start_reference", "1" if data["proxy_start"] == "reference" else "0",
              "1: the first step after a reset puts the proxy on the reference (pid variant)"),
+    ] + _signal_and_schedule_fields(data, cap)
+
+
+def _signal_and_schedule_fields(data: dict[str, Any], cap: int) -> list[CField]:
+    """Raw strain signal (offset, sign) and the payload schedule of the deflection map."""
+    ms = list(data.get("deflection_schedule_payload_kg", []))
+    flat = list(data.get("deflection_schedule_offset_rad", []))
+    coef = list(data.get("deflection_schedule_coefficient_rad", []))
+    pcap = max(len(ms), 2)   # >= 2 rows: fltune_set_payload indexes row i + 1
+    n_tab = len(data["deflection_table_theta_rad"])
+    rows = [flat[i * n_tab:(i + 1) * n_tab] + [0.0] * (cap - n_tab) for i in range(len(ms))]
+    rows += [[0.0] * cap] * (pcap - len(rows))
+    return [
+        _real("strain_signal_offset", data.get("strain_signal_offset", 0.0),
+              f"raw reading at zero strain, {data.get('strain_signal_unit', 'strain')} (subtracted)"),
+        _real("strain_signal_sign", data.get("strain_signal_sign", 1.0), "+1 or -1, applied after the offset"),
+        _int("deflection_schedule_len", str(len(ms)), "payload rows of the schedule (0: none)"),
+        _array("deflection_schedule_payload_kg", ms + [0.0] * (pcap - len(ms)), f"[{pcap}]",
+               "payload of each row, kg"),
+        _array("deflection_schedule_offset_rad", [v for r in rows for v in r], f"[{pcap}][{cap}]",
+               "theta_e(theta_d) per payload row, rad (fltune_set_payload)", width=cap),
+        _array("deflection_schedule_coefficient_rad", coef + [0.0] * (pcap - len(coef)), f"[{pcap}]",
+               "first-order c per payload row, rad"),
     ]
 
 
@@ -118,7 +142,8 @@ def render_c_files(data: dict[str, Any], precision: str = "float") -> dict[str, 
     env = _env()
     fields = c_fields(data)
     ctx = dict(data=data, precision=precision, fields=fields, n_sos=data["filter_n_sections"],
-               table_capacity=max(len(data["deflection_table_theta_rad"]), 1))
+               table_capacity=max(len(data["deflection_table_theta_rad"]), 1),
+               schedule_capacity=max(len(data.get("deflection_schedule_payload_kg", [])), 2))
     files = {
         "fltune_params.h": env.get_template("fltune_params.h.j2").render(**ctx),
         "fltune_params.c": env.get_template("fltune_params.c.j2").render(**ctx),

@@ -116,6 +116,13 @@ def runtime_data(params: dict[str, Any], *, controller: str = "fl-vb-psmc",
     if abs(full.strain_gain) > 1e6:
         raise InputError(f"must be within +-1e6 (rad/s per strain), got {full.strain_gain!r}",
                          field="strain_feedback.gain", source=source)
+    ks_signal = ks / eff.strain_signal_per_strain   # K_s in rad/s per signal unit (the firmware's)
+    if abs(full.strain_gain / full.strain_signal_per_strain) > 1e6 or abs(full.strain_signal_offset) > 1e9:
+        raise InputError(f"K_s in the signal's unit must be within +-1e6 and the offset within +-1e9, got "
+                         f"{full.strain_gain / full.strain_signal_per_strain!r}, "
+                         f"{full.strain_signal_offset!r}", field="strain_feedback.signal_per_strain",
+                         source=source)
+    sig_unit = str((params.get("strain_feedback") or {}).get("signal_unit", "strain"))
     if abs(full.deflection_coefficient_rad) > math.pi or any(
             abs(v) > math.pi for v in full.deflection_table_offset_rad):
         raise InputError("deflection offsets must be within +-pi rad", field="deflection",
@@ -164,6 +171,11 @@ def runtime_data(params: dict[str, Any], *, controller: str = "fl-vb-psmc",
         "velocity_limit_rad_s": V,
         "time_constant_s": H,
         "strain_gain_rad_s_per_strain": ks,
+        "strain_signal_unit": sig_unit,
+        "strain_signal_per_strain": eff.strain_signal_per_strain,
+        "strain_signal_offset": eff.strain_signal_offset,
+        "strain_signal_sign": eff.strain_signal_sign,
+        "strain_gain_signal": ks_signal,
         "filter_discretisation": str(method),
         "filter_low_hz": parse_float(filt.get("low_hz", 0.0), "filter.low_hz", source),
         "filter_high_hz": parse_float(filt.get("high_hz", 0.0), "filter.high_hz", source),
@@ -179,6 +191,9 @@ def runtime_data(params: dict[str, Any], *, controller: str = "fl-vb-psmc",
         "deflection_table_offset_rad": toff,
         "gravity_compensation_nm": gc,
         "actuator_peak_torque_nm": tmax,
+        "deflection_schedule_payload_kg": [float(v) for v in eff.deflection_schedule_payload_kg],
+        "deflection_schedule_offset_rad": [float(v) for r in eff.deflection_schedule_offset_rad for v in r],
+        "deflection_schedule_coefficient_rad": [float(v) for v in eff.deflection_schedule_coefficient_rad],
     }
     out["params_hash"] = canonical_hash(out)
     return out

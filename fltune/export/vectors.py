@@ -195,8 +195,34 @@ def replay(controller, reset_theta: float, inputs, sample_rate_hz: float) -> dic
     return {c: np.asarray(v, dtype=np.int64 if c in _INT_COLUMNS else float) for c, v in cols.items()}
 
 
+class _RawSignal:
+    """Replay wrapper: the strain column holds the raw reading (``strain_gauge.signal`` unit); the
+    controller is told ``payload_kg`` after every reset (``set_payload``) when one is given."""
+
+    def __init__(self, inner, payload_kg=None):
+        self.inner = inner
+        self.payload_kg = payload_kg
+
+    @property
+    def signals(self):
+        return self.inner.signals
+
+    def reset(self, theta):
+        self.inner.reset(theta)
+        if self.payload_kg is not None:
+            self.inner.set_payload(self.payload_kg)
+
+    def step(self, theta_d, theta, raw):
+        p = self.inner.params
+        if hasattr(self.inner, "step_signal"):
+            return self.inner.step_signal(theta_d, theta, raw)
+        return self.inner.step(theta_d, theta, p.strain_signal_sign * (float(raw) - p.strain_signal_offset)
+                               / p.strain_signal_per_strain)
+
+
 def make_test_vectors(params: dict[str, Any], *, controller: str = "fl-vb-psmc", duration_s: float = 60.0,
-                      plant: str = "auto", faults=DEFAULT_FAULTS, source: str = "<params>") -> VectorSet:
+                      plant: str = "auto", faults=DEFAULT_FAULTS, source: str = "<params>",
+                      payload_kg: float | None = None) -> VectorSet:
     """Test vectors of one controller variant of a design parameter set.
 
     Parameters
@@ -212,6 +238,12 @@ def make_test_vectors(params: dict[str, Any], *, controller: str = "fl-vb-psmc",
         simulator and the embedded model load, rigid otherwise (the CSV header says which was used).
     faults : sequence of (t_s, column, value)
         Input samples replaced before the replay (default :data:`DEFAULT_FAULTS`, those within the run).
+    payload_kg : float, optional
+        Payload told to the controller after the reset (``set_payload``; the CSV header carries
+        ``# payload_kg=``, the C driver calls ``fltune_set_payload``). None: the nominal map.
+
+    The ``strain`` column is the raw reading in the parameter set's signal unit
+    (``strain_feedback.signal_unit``; m/m by default): ``sign * signal_per_strain * eps + offset``.
     """
     from fltune import __version__
     from fltune.control import make_controller
@@ -257,7 +289,15 @@ def make_test_vectors(params: dict[str, Any], *, controller: str = "fl-vb-psmc",
         if 0 <= k < len(inputs):
             inputs[k][idx[col]] = float(val)
             injected.append(f"{col}={val!r} at sample {k}")
-    cols = replay(make_controller(controller, cp), reset_theta, inputs, fs)
+    raw = (cp.strain_signal_per_strain, cp.strain_signal_offset, cp.strain_signal_sign) != (1.0, 0.0, 1.0)
+    if raw:
+        for r in inputs:
+            r[2] = cp.strain_signal_sign * cp.strain_signal_per_strain * r[2] + cp.strain_signal_offset
+    ctrl = make_controller(controller, cp)
+    if raw or payload_kg is not None:
+        ctrl = _RawSignal(ctrl, payload_kg)
+    cols = replay(ctrl, reset_theta, inputs, fs)
+    unit = str((params.get("strain_feedback") or {}).get("signal_unit", "strain"))
     header = [
         f"fltune test vectors, fltune {__version__}, controller {controller}",
         f"design file hash {canonical_hash(params)}, sample rate {fs!r} Hz, {len(inputs)} samples",
@@ -265,9 +305,12 @@ def make_test_vectors(params: dict[str, Any], *, controller: str = "fl-vb-psmc",
         "inputs recorded in closed loop, then replayed through fltune.control."
         f"make_controller({controller!r}, ...) after reset(reset_theta_rad); outputs from the replay",
         "injected faults: " + (", ".join(injected) if injected else "none"),
-        "units: angles rad, strain m/m, torques N m, velocities rad/s, integral rad s; fault = latched "
+        f"units: angles rad, strain {'m/m' if not raw else 'raw reading in ' + unit}, torques N m, "
+        "velocities rad/s, integral rad s; fault = latched "
         "bits (1 THETA, 2 STRAIN, 4 REFERENCE, 8 NUMERIC), fault_now = this sample",
     ]
+    if payload_kg is not None:
+        header.append(f"payload_kg={format_float(float(payload_kg))}")
     return VectorSet(columns=cols, reset_theta_rad=float(reset_theta), controller=controller,
                      plant=used, header=header)
 

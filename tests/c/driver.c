@@ -35,6 +35,9 @@ int main(int argc, char **argv)
     FILE *in;
     FILE *out;
     const char *prefix = "# reset_theta_rad=";
+    const char *payload_prefix = "# payload_kg=";
+    double payload = 0.0;
+    int have_payload = 0;
 
     if (argc == 2 && strcmp(argv[1], "--sizeof") == 0) {
         printf("%lu %lu\n", (unsigned long)sizeof(fltune_controller), (unsigned long)sizeof(fltune_params));
@@ -69,11 +72,18 @@ int main(int argc, char **argv)
             if (strncmp(line, prefix, strlen(prefix)) == 0) {
                 reset = strtod(line + strlen(prefix), NULL);
             }
+            if (strncmp(line, payload_prefix, strlen(payload_prefix)) == 0) {
+                payload = strtod(line + strlen(payload_prefix), NULL);
+                have_payload = 1;
+            }
             continue;
         }
         if (!have_header) {
             have_header = 1;
             fltune_reset(&c, (fltune_real)reset);
+            if (have_payload) {
+                (void)fltune_set_payload(&c, (fltune_real)payload);
+            }
             fprintf(out, "%s", line);
             continue;
         }

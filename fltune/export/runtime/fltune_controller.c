@@ -59,6 +59,53 @@
 #define FLTUNE_ABS(x) fabsf(x)
 #endif
 
+/* Increments and last value of the active offset row c->tab_y (fltune_init, fltune_set_payload). */
+static void table_prepare(fltune_controller *c)
+{
+    const int n = c->p->deflection_table_len;
+    int i;
+    c->tab_ylast = c->tab_y[n > 0 ? n - 1 : 0];
+    for (i = 0; i + 1 < n; ++i) {
+        c->tab_dy[i] = c->tab_y[i + 1] - c->tab_y[i];
+    }
+}
+
+int fltune_set_payload(fltune_controller *c, fltune_real mass_kg)
+{
+    const fltune_params *p = c->p;
+    const int np = p->deflection_schedule_len;
+    const fltune_real *ms = p->deflection_schedule_payload_kg;
+    int i, j;
+    if (np < 2 || !isfinite(mass_kg)) {
+        return 0;
+    }
+    if (mass_kg <= ms[0] || mass_kg >= ms[np - 1]) {
+        /* clamped at the schedule's ends (Python: interpolate_row) */
+        const int r = mass_kg <= ms[0] ? 0 : np - 1;
+        for (j = 0; j < p->deflection_table_len; ++j) {
+            c->tab_y[j] = p->deflection_schedule_offset_rad[r][j];
+        }
+        c->defl_coef = p->deflection_schedule_coefficient_rad[r];
+    } else {
+        fltune_real t;
+        i = 0; /* largest i with ms[i] <= m (bisect_right - 1) */
+        while (i + 2 < np && ms[i + 1] <= mass_kg) {
+            ++i;
+        }
+        t = (mass_kg - ms[i]) / (ms[i + 1] - ms[i]);
+        for (j = 0; j < p->deflection_table_len; ++j) {
+            const fltune_real a = p->deflection_schedule_offset_rad[i][j];
+            c->tab_y[j] = a + t * (p->deflection_schedule_offset_rad[i + 1][j] - a);
+        }
+        {
+            const fltune_real a = p->deflection_schedule_coefficient_rad[i];
+            c->defl_coef = a + t * (p->deflection_schedule_coefficient_rad[i + 1] - a);
+        }
+    }
+    table_prepare(c);
+    return 1;
+}
+
 void fltune_init(fltune_controller *c, const fltune_params *p)
 {
     const fltune_real T = p->sample_period_s;
@@ -69,16 +116,19 @@ void fltune_init(fltune_controller *c, const fltune_params *p)
     c->den = p->kp_nm_per_rad + p->ki_nm_per_rad_s * T + p->kd_nm_s_per_rad / T;
     c->tab_inv_dx = FLTUNE_ZERO;
     c->tab_umax = (fltune_real)(p->deflection_table_len - 1);
-    c->tab_ylast = p->deflection_table_offset_rad[p->deflection_table_len > 0 ? p->deflection_table_len - 1 : 0];
     if (p->deflection_table_len > 1) {
-        int i;
         c->tab_inv_dx = (fltune_real)(p->deflection_table_len - 1) /
                         (p->deflection_table_theta_rad[p->deflection_table_len - 1] -
                          p->deflection_table_theta_rad[0]);
-        for (i = 0; i + 1 < p->deflection_table_len; ++i) {
-            c->tab_dy[i] = p->deflection_table_offset_rad[i + 1] - p->deflection_table_offset_rad[i];
+    }
+    {
+        int i;
+        for (i = 0; i < FLTUNE_DEFLECTION_TABLE_CAPACITY; ++i) {
+            c->tab_y[i] = p->deflection_table_offset_rad[i];
         }
     }
+    c->defl_coef = p->deflection_coefficient_rad;
+    table_prepare(c);
     c->use_filter = p->strain_gain != FLTUNE_ZERO;
     c->fault_count = 0u;
     c->fault = 0u;
@@ -121,7 +171,7 @@ static fltune_real table_offset(const fltune_controller *c, fltune_real x)
 {
     const fltune_params *p = c->p;
     const fltune_real *xs = p->deflection_table_theta_rad;
-    const fltune_real *ys = p->deflection_table_offset_rad;
+    const fltune_real *ys = c->tab_y;
     int i;
     if (p->deflection_table_uniform) {
         /* uniform grid: u = (x - x_0)/step, interval floor(u), increments precomputed (fltune_init).
@@ -259,7 +309,7 @@ static FLTUNE_ALWAYS_INLINE fltune_real step_psmc(fltune_controller *c, fltune_r
         if (p->deflection_mode == FLTUNE_DEFLECTION_TABLE) {
             thd = theta_d + table_offset(c, theta_d);
         } else if (p->deflection_mode == FLTUNE_DEFLECTION_FIRST_ORDER) {
-            thd = theta_d + p->deflection_coefficient_rad * FLTUNE_COS(theta_d);
+            thd = theta_d + c->defl_coef * FLTUNE_COS(theta_d);
         } else {
             thd = theta_d;
         }
@@ -369,8 +419,11 @@ static fltune_real step_faulted(fltune_controller *c, fltune_real theta_d, fltun
 }
 
 fltune_real fltune_step(fltune_controller *c, fltune_real theta_d, fltune_real theta,
-                        fltune_real strain)
+                        fltune_real raw)
 {
+    /* the raw reading in the signal's unit: offset removed, sign applied (1 * (x - 0) == x exactly,
+     * so the default unit strain runs on the reading itself) */
+    const fltune_real strain = c->p->strain_signal_sign * (raw - c->p->strain_signal_offset);
     /* fast path: every input finite and of sane size (a NaN or inf makes the sum NaN/inf, which
      * fails the comparison), filter states sane */
     if (!(FLTUNE_ABS(theta_d) + FLTUNE_ABS(theta) + FLTUNE_ABS(strain) <= FLTUNE_FAST_BOUND &&

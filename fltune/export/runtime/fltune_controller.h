@@ -57,6 +57,8 @@ typedef struct fltune_controller {
     fltune_real tab_umax;   /* deflection table: n - 1 */
     fltune_real tab_ylast;  /* deflection table: last offset, rad */
     fltune_real tab_dy[FLTUNE_DEFLECTION_TABLE_CAPACITY]; /* offset increments per step, rad */
+    fltune_real tab_y[FLTUNE_DEFLECTION_TABLE_CAPACITY];  /* active offset row (fltune_set_payload), rad */
+    fltune_real defl_coef;  /* active first-order coefficient c, rad */
     /* state */
     fltune_real z[FLTUNE_N_SOS][2]; /* band-pass DF2T states */
     fltune_real theta_p;    /* proxy angle theta_p(k-1), rad */
@@ -84,8 +86,15 @@ void fltune_init(fltune_controller *c, const fltune_params *p);
  * cleared; the next step takes no desired-velocity kick. A non-finite theta changes nothing but
  * sets FLTUNE_FAULT_RESET (check fltune_fault_flags() after the reset). */
 void fltune_reset(fltune_controller *c, fltune_real theta);
+/* Payload the arm carries now (kg): the deflection map switches to it by the design's payload
+ * schedule (rows interpolated linearly in mass, clamped at the schedule's ends). Returns 1 when the
+ * map changed, 0 (nothing changed) without a schedule or for a non-finite mass. Without a call the
+ * nominal map is used; a reset keeps the payload. */
+int fltune_set_payload(fltune_controller *c, fltune_real mass_kg);
 /* One control sample. theta_d: desired joint angle (rad), theta: measured joint angle (rad),
- * strain: gauge strain (m/m). Returns the joint torque command in N m, always finite and within
+ * strain: the raw strain reading in the signal's unit (FLTUNE_STRAIN_SIGNAL_UNIT; m/m by default):
+ * the runtime subtracts strain_signal_offset and applies strain_signal_sign; strain_gain is K_s in
+ * rad/s per signal unit. Returns the joint torque command in N m, always finite and within
  * +-actuator peak torque. Non-finite inputs: see the fault bits above. */
 fltune_real fltune_step(fltune_controller *c, fltune_real theta_d, fltune_real theta,
                         fltune_real strain);
