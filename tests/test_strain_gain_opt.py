@@ -81,12 +81,13 @@ def test_first_mode_damping_clearly_above_open_loop_on_paper_recipe(paper_design
     assert sf["damping_ratio"] > 2.0 * sf["damping_ratio_open"]
     for row in paper_design.params["per_payload"]:
         assert row["damping_ratio"] > row["damping_ratio_open"]
-    # continuous twin agrees with the discrete design model without the torque delay (the twin has
-    # none; the recipe's one-sample delay of the default design model lowers the damping)
-    from fltune.design import design
-    from fltune.model import load_model
-    nd = design(load_model(RECIPE), payload_points=1, circle=False, delay=False).params
-    nom = nd["per_payload"][0]
+
+
+
+def test_continuous_twin_agrees_with_the_discrete_model_without_delay(paper_design_no_delay):
+    """The continuous twin has no torque delay; the default design model holds the recipe's one
+    sample, which lowers the damping, so the comparison is made without it."""
+    nom = [r for r in paper_design_no_delay.params["per_payload"] if r["payload_mass_kg"] == 0.02][0]
     assert nom["damping_ratio_continuous"] == pytest.approx(nom["damping_ratio"], rel=0.1)
 
 
@@ -115,10 +116,18 @@ def test_sign_is_found_not_assumed():
     assert r1.worst_damping > 0.05
 
 
-def test_continuous_and_discrete_root_loci_agree(paper_design):
+@pytest.fixture(scope="module")
+def paper_design_no_delay():
+    from fltune.design import design
+    from fltune.model import load_model
+    return design(load_model(RECIPE), payload_points=3, circle=False, delay=False)
+
+
+def test_continuous_and_discrete_root_loci_agree(paper_design_no_delay):
     """python-control root locus of the continuous loop and the eigenvalue root locus of the discrete
-    loop put the damping-optimal gain of each payload within 10 % of each other."""
-    for row in paper_design.params["per_payload"]:
+    loop put the damping-optimal gain of each payload within 10 % of each other (both without the
+    torque delay: the continuous loop has none)."""
+    for row in paper_design_no_delay.params["per_payload"]:
         kc, kd = row["root_locus_continuous_best_gain"], row["root_locus_discrete_best_gain"]
         assert kc * kd > 0
         assert abs(kc - kd) < 0.1 * abs(kd)
