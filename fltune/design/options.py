@@ -27,6 +27,8 @@ DEFAULT_OPTIONS: dict = {
     "joint_bandwidth_ratio": 5.0, # PID rule: joint bandwidth = lowest first mode / this
     "pid": None,                  # "keep" | "auto"; None: keep when the file gives gains, else auto
     "auto_bandwidth_ratio": 2.0,  # auto PID: sqrt(kp/J) <= lowest first mode / this
+    "auto_overshoot_share": 0.5,  # auto PID: rigid overshoot <= this x velocity_tolerance (the flexible
+                                  # modes add to it: paper recipe, verify 6.3 % vs rigid 4.2 %)
     "joint_pm_deg": 45.0,         # auto PID: joint-loop phase margin (with the delay)
     "joint_gm_db": 6.0,           # auto PID: joint-loop gain margin
     "sweep_points": 400,          # dense sweep verifying the optimiser
@@ -60,6 +62,8 @@ def validate_options(options: dict) -> dict:
               ("damping_floor", "--damping-floor", lambda v: 0.0 <= v < 1.0,
                "a damping ratio in [0, 1)"),
               ("vc_fraction", "--vc-fraction", lambda v: 0.0 < v <= 1.0, "a fraction in (0, 1]"),
+              ("auto_overshoot_share", "auto_overshoot_share", lambda v: 0.0 < v <= 1.0,
+               "a fraction in (0, 1]"),
               ("gm_db", "gm_db", lambda v: 0.0 <= v < math.inf, "a finite margin >= 0 dB"),
               ("pm_deg", "pm_deg", lambda v: 0.0 <= v < 180.0, "a margin in [0, 180) deg"),
               ("manoeuvre_rad", "manoeuvre_rad", lambda v: 0.0 < v < math.inf,

@@ -128,15 +128,18 @@ def joint_gains(robot, ps: PayloadSet, opt: dict, T: float, delay: int) -> Joint
     if mode == "keep" and robot.controller.pid is None:
         raise InputError("--pid keep needs controller.pid {kp, ki, kd} in the robot file",
                          field="controller.pid", source=robot.source or None)
+    share = float(opt["auto_overshoot_share"])
     try:
-        auto = auto_pid(J, b, f1_min, T, delay_samples=delay, **kw)
+        auto = _auto_on_full_loop(ps, float(robot.controller.time_constant_s), T, delay, f1_min,
+                                  dict(kw, velocity_tolerance=share * kw["velocity_tolerance"]))
     except InfeasibleError:
         if mode == "auto":
             raise
         auto = None
     if mode == "auto":
         kp, ki, kd = auto.kp, auto.ki, auto.kd
-        source = (f"auto: rigid coupling overshoot <= {100 * kw['velocity_tolerance']:g} %, PM >= "
+        source = (f"auto: rigid coupling overshoot <= {100 * share * kw['velocity_tolerance']:g} % "
+                  f"({share:g} x velocity_tolerance), PM >= "
                   f"{kw['pm_deg']:g} deg, GM >= {kw['gm_db']:g} dB at {delay} sample(s) delay, "
                   f"sqrt(kp/J) <= f1_min/{kw['crossover_ratio']:g}")
     else:
@@ -153,6 +156,39 @@ def joint_gains(robot, ps: PayloadSet, opt: dict, T: float, delay: int) -> Joint
                         f"{'; '.join(viol)}; {what}")
     return JointGains(kp, ki, kd, source, mode, checks=fig, violations=viol,
                       auto=auto.to_dict() if auto else None, warnings=warnings)
+
+
+def _auto_on_full_loop(ps: PayloadSet, H: float, T: float, delay: int, f1_min: float, kw: dict):
+    """:func:`fltune.joint_gains.auto_pid` on the rigid joint, then checked on the discrete joint loop
+    with the flexible modes and the delay at every payload (stable, PM and GM as required); the
+    bandwidth cap is lowered by 1.5x until it holds (at most 8 times)."""
+    from fltune.joint_gains import auto_pid
+    from fltune.linear import joint_loop, joint_system
+    from fltune.strain_gain import margins_from_response
+
+    pd0 = ps.plants[ps.i_nom]
+    w = freq_grid(T, 1e-2, math.pi / T, 2000)
+    ratio = kw["crossover_ratio"]
+    for _ in range(8):
+        a = auto_pid(pd0.inertia, pd0.viscous, f1_min, T, delay_samples=delay,
+                     **dict(kw, crossover_ratio=ratio))
+        ok = True
+        for pd in ps.plants:
+            # closed loop stable (the open loop has the rigid double integrator at z = 1)
+            if np.max(np.abs(joint_system(pd, a.kp, a.ki, a.kd, H, T=T, delay=delay > 0).poles())) >= 1.0:
+                ok = False
+                break
+            m = margins_from_response(response(joint_loop(pd, a.kp, a.ki, a.kd, H, T=T, delay=delay > 0),
+                                               w), w)
+            if m["pm_deg"] < kw["pm_deg"] or m["gm_upper_db"] < kw["gm_db"]:
+                ok = False
+                break
+        if ok:
+            return a
+        ratio *= 1.5
+    raise InfeasibleError("auto PID: no gains keep the joint loop with the flexible modes within PM >= "
+                          f"{kw['pm_deg']:g} deg, GM >= {kw['gm_db']:g} dB: raise controller.sample_rate "
+                          "or give controller.pid")
 
 
 # ----------------------------------------------------------------------------------------- 3
@@ -346,8 +382,10 @@ def strain_gain(cases, ps: PayloadSet, cert: Certificates, opt: dict, user_K, sp
         else:
             where = (f" at payload {first['payload_mass_kg']:g} kg"
                      if first["payload_mass_kg"] is not None else "")
+            also = [v for v in viol if v != first["constraint"]]
             user["warning"] = (f"controller.strain_gain K_s = {uK:.5g} (m/m) fails the {first['constraint']}"
-                               f"{where} ({first['detail']}); design uses K_s = {gres.gain:.5g} "
+                               f"{where} ({first['detail']}"
+                               f"{'; also ' + ', '.join(also) if also else ''}); design uses K_s = {gres.gain:.5g} "
                                f"(optimum over the payload range; {nominal['gain']:.5g} at the nominal "
                                f"payload alone); --keep-strain-gain keeps {uK:.5g}")
             warnings.append(user["warning"])

@@ -41,7 +41,7 @@ def design_summary(p: dict) -> str:
         lines.insert(3, f"  K_s (signal)   {sf['gain_signal']:.6g} (rad/s)/{sf['signal_unit']} "
                         f"({sf['signal_per_strain']:.6g} {sf['signal_unit']} per strain)")
     on, ow = sf.get("optimum_nominal_payload"), sf.get("optimum_worst_payload")
-    if on and ow:
+    if on and ow and ow.get("feasible_max_gain"):
         lines.insert(3, f"  K_s optimum    nominal payload {on['payload_mass_kg']:g} kg: {on['gain']:.5g} "
                         f"(limit {on['limit_constraint']} at {on['feasible_max_gain']:.5g}); payload range: "
                         f"{ow['gain']:.5g} (limit {ow['limit_constraint']} at {ow['feasible_max_gain']:.5g}, "
