@@ -144,6 +144,7 @@ class StrainGauge:
     position_m: float                 # from the hub along the link
     gauge_factor: float = 2.0
     bridge: str = "quarter"           # "quarter" | "half" | "full"
+    signal: Any = None                # fltune.strain_signal.StrainSignal (strain_gauge.signal) or None
 
 
 @dataclass(frozen=True)
@@ -163,6 +164,7 @@ class ControllerSpec:
     strain_gain: float | None = None  # K_s, (rad/s) per unit strain; None: design chooses
     delay_samples: int = 1            # computation delay of the real loop, samples (issue 12)
     derivative_filter_hz: float | None = None  # PID derivative low-pass corner, Hz; None: none
+    strain_gain_unit: str = "strain"  # unit strain_gain is given in (strain_gauge.signal units)
 
 
 @dataclass(frozen=True)
@@ -397,9 +399,12 @@ SCHEMA: dict[str, tuple[str, ...]] = {
               "viscous_friction", "coulomb_friction", "encoder_counts", "torque_constant", "range",
               "supply_voltage", "resistance", "current_loop_bandwidth_hz", "static_friction",
               "stribeck_velocity", "backlash_rad", "end_stop_stiffness", "end_stop_damping"),
-    "strain_gauge": ("position", "gauge_factor", "bridge"),
+    "strain_gauge": ("position", "gauge_factor", "bridge", "signal"),
+    "strain_gauge.signal": ("unit", "bridge", "gauge_factor", "excitation_v", "amplifier_gain",
+                            "adc_bits", "adc_range_v", "offset", "sign", "noise_rms",
+                            "noise_density_v_per_sqrt_hz", "anti_alias_hz"),  # fltune.strain_signal
     "controller": ("sample_rate", "torque_limit", "velocity_limit", "time_constant", "pid",
-                   "strain_gain", "delay_samples", "derivative_filter_hz"),
+                   "strain_gain", "strain_gain_unit", "delay_samples", "derivative_filter_hz"),
     "controller.pid": ("kp", "ki", "kd"),
 }
 
@@ -804,6 +809,15 @@ def _read_gauge(ctx: _Ctx, value: Any, length: float) -> StrainGauge:
     if not pos < length:
         raise ctx.fail(f"{path}.position", f"must lie inside the link (0 < position < "
                                            f"link.length = {_fmt(length)} m), got {_fmt(d['position'])}")
+    if _opt(d, "signal") is not None:
+        # strain_gauge.signal replaces the legacy gauge_factor/bridge keys (aliases while it is absent)
+        from fltune.strain_signal import signal_from_mapping
+        for legacy in ("gauge_factor", "bridge"):
+            if _opt(d, legacy) is not None:
+                raise ctx.fail(f"{path}.{legacy}", f"give it in {path}.signal.{legacy} only (both "
+                                                   f"{path}.{legacy} and {path}.signal are given)")
+        sig = signal_from_mapping(d["signal"], ctx.fail, f"{path}.signal")
+        return StrainGauge(position_m=pos, gauge_factor=sig.gauge_factor, bridge=sig.bridge, signal=sig)
     gf = _num_field(ctx, d, path, "gauge_factor", 2.0)
     bridge = "quarter"
     if _opt(d, "bridge") is not None:
@@ -848,9 +862,13 @@ def _read_controller(ctx: _Ctx, value: Any) -> ControllerSpec:
     if fd is not None and not fd < 0.5 * fs:
         raise ctx.fail(f"{path}.derivative_filter_hz", f"must be below the Nyquist frequency "
                                                        f"({_fmt(0.5 * fs)} Hz), got {_fmt(d['derivative_filter_hz'])}")
+    ks_unit = "strain"
+    if _opt(d, "strain_gain_unit") is not None:
+        from fltune.strain_signal import SIGNAL_UNITS
+        ks_unit = _choice(ctx, d["strain_gain_unit"], f"{path}.strain_gain_unit", SIGNAL_UNITS)
     return ControllerSpec(sample_rate_hz=fs, torque_limit_nm=f_lim, velocity_limit_rad_s=v_lim,
                           time_constant_s=h, pid=pid, strain_gain=ks, delay_samples=delay,
-                          derivative_filter_hz=fd)
+                          derivative_filter_hz=fd, strain_gain_unit=ks_unit)
 
 
 _MAX_FREE_DEPTH = 32
@@ -1059,6 +1077,8 @@ def _robot_to_dict(r: Robot) -> dict[str, Any]:
     g = r.strain_gauge
     gauge = {"position": float(g.position_m), "gauge_factor": float(g.gauge_factor),
              "bridge": g.bridge}
+    if getattr(g, "signal", None) is not None:
+        gauge = {"position": float(g.position_m), "signal": g.signal.to_dict()}
     c = r.controller
     ctrl: dict[str, Any] = {"sample_rate": float(c.sample_rate_hz),
                             "torque_limit": float(c.torque_limit_nm),
@@ -1072,6 +1092,8 @@ def _robot_to_dict(r: Robot) -> dict[str, Any]:
         ctrl["delay_samples"] = int(c.delay_samples)
     if c.derivative_filter_hz is not None:
         ctrl["derivative_filter_hz"] = float(c.derivative_filter_hz)
+    if getattr(c, "strain_gain_unit", "strain") != "strain":
+        ctrl["strain_gain_unit"] = c.strain_gain_unit
     out: dict[str, Any] = {}
     if r.name is not None:
         out["name"] = r.name
