@@ -5,6 +5,8 @@ sweep byte for byte, and a sweep whose workers are killed mid-run still complete
 
 from __future__ import annotations
 
+import json
+
 import os
 import signal
 import socket
@@ -155,8 +157,9 @@ def test_verify_monte_carlo_on_the_scheduler_equals_serial(cluster, paper_recipe
     with distributed.get_task_stream(client=client) as stream, use_scheduler(addr):
         dist = run_verify(params, **kw).to_dict()
     assert any(t["key"].startswith("_run_batch") for t in stream.data)   # it did run on the cluster
-    assert serial == dist
-    assert serial["scenarios"]["robustness"]["n_samples"] == 9
+    assert json.dumps(serial, sort_keys=True) == json.dumps(dist, sort_keys=True)   # NaN-safe equality
+    rob = serial["scenarios"]["robustness"]
+    assert rob["n_samples"] == rob["n_corners"] + 6
 
 
 def test_bad_scheduler_is_exit_2_before_any_work(tmp_path, paper_recipe):

@@ -116,7 +116,7 @@ def test_monte_carlo_two_workers_equals_serial(paper_recipe):
     a = run_verify(params, jobs=1, **kw).to_dict()
     b = run_verify(params, jobs=2, **kw).to_dict()
     assert a["settings"].pop("jobs") == 1 and b["settings"].pop("jobs") == 2
-    assert a == b
+    assert json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)   # NaN-safe equality
     samples = a["scenarios"]["robustness"]["samples"]
     assert len(samples) == 3 + 4                       # payload corners + Monte Carlo
     masses = [s["perturbation"]["payload_mass_kg"] for s in samples if s["perturbation"]["kind"] == "monte-carlo"]
