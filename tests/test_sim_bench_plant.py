@@ -196,14 +196,17 @@ def test_backlash_dead_zone():
 # ---------------------------------------------------------------------------- strain chain
 def test_strain_chain_noise_rms_and_adc_step():
     from fltune.sim.sensors import StrainSignal, strain_chain
-    sig = StrainSignal(bridge="half", gauge_factor=2.1, excitation_v=5.0, amplifier_gain=500.0, adc_bits=16,
-                       adc_range_v=10.0, noise_rms=2e-3)
+    sig = StrainSignal(unit="V", bridge="half", gauge_factor=2.1, excitation_v=5.0, amplifier_gain=500.0,
+                       adc_bits=16, adc_range_v=10.0, noise_rms=2e-3)     # noise_rms in the signal's unit (V)
     noise, q, aa = strain_chain(sig, 1000.0)
     vps = 500.0 * 5.0 * 2.1 / 2                        # V per unit strain, half bridge in bending
     assert q == pytest.approx(10.0 / 2 ** 16 / vps, rel=1e-14)
     assert noise == pytest.approx(2e-3 / vps, rel=1e-14)
-    dens = dataclasses.replace(sig, noise_rms=None, noise_density=1e-5, anti_alias_hz=200.0)
-    assert strain_chain(dens, 1000.0)[0] == pytest.approx(1e-5 * math.sqrt(math.pi / 2 * 200.0) / vps)
+    # amplifier input noise density: amplified like the bridge output, so referred to strain by V_ex b(GF)
+    dens = dataclasses.replace(sig, noise_rms=0.0, noise_density_v_per_sqrt_hz=1e-5, anti_alias_hz=200.0)
+    assert strain_chain(dens, 1000.0)[0] == pytest.approx(1e-5 * math.sqrt(math.pi / 2 * 200.0) / (vps / 500.0))
+    counts = dataclasses.replace(sig, unit="counts", noise_rms=2.0)       # 2 counts rms = 2 ADC steps
+    assert strain_chain(counts, 1000.0)[0] == pytest.approx(2.0 * q, rel=1e-12)
     r = _robot({})
     model = build_model(r, n_modes=2)
     sc = Scenario(duration_s=2.0, reference=0.0, initial_eta="zero",

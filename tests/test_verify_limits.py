@@ -42,7 +42,7 @@ def expected_limit(name: str, req) -> float:
              "first_mode_damping_ratio": "first_mode_damping_ratio",
              "strain_gain_margin_db": "strain_gain_margin_db", "strain_phase_margin_deg": "strain_phase_margin_deg",
              "joint_gain_margin_db": "joint_gain_margin_db", "joint_phase_margin_deg": "joint_phase_margin_deg",
-             "peak_contact_force_n": "max_contact_force_n"}
+             "peak_contact_force_n": "max_contact_force_n", "joint_range_exceeded_rad": "joint_range_exceeded_rad"}
     return req[table[leaf]]
 
 

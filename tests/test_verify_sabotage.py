@@ -89,6 +89,27 @@ def _diverged_sample(req_overrides):
     return robustness_checks(aggregate(samples + [bad]), req, FINAL_ERROR_LIMIT_RAD)
 
 
+def _out_of_range(scenario):
+    """A run of ``scenario`` whose joint went 0.1 rad beyond joint.range, judged by the nominal checks."""
+    def make(req_overrides):
+        from fltune.model import Model
+        from fltune.verify.requirements import resolve_requirements
+        from fltune.verify.runner import nominal_checks
+        _, good = verify("none", "full")
+        m = dict(good["scenarios"][scenario]["fl-vb-psmc"])
+        theta = np.array([0.0, 1.0, model_range_hi() + 0.1])
+        m["joint_range_exceeded_rad"] = float(max(0.0, theta.max() - model_range_hi()))
+        model = Model.from_dict(base_params()["model"])
+        req = resolve_requirements(model.robot, model, overrides=req_overrides)
+        return nominal_checks({scenario: {"fl-vb-psmc": m}}, req)
+    return make
+
+
+def model_range_hi() -> float:
+    from fltune.model import Model
+    return float(Model.from_dict(base_params()["model"]).robot.joint.range_rad[1])
+
+
 #: check -> (sabotage, configuration where it fails, configuration where the good set passes it),
 #: or a callable (requirements) -> checks, for the two "finite" checks that no well-formed set fails
 #: (a bounded torque keeps every simulation finite): there the constructed input is a diverged run.
@@ -112,6 +133,9 @@ FAILING = {
     "human_push.fl-vb-psmc.recovery_overshoot_rad": ("h_x10", "full", "full"),
     "human_push.fl-vb-psmc.max_recovery_velocity_rad_s": ("v_tripled", "full", "full"),
     "human_push.fl-vb-psmc.residual_vibration_strain": ("ks_flipped", "full", "full"),
+    "free_motion.fl-vb-psmc.joint_range_exceeded_rad": _out_of_range("free_motion"),
+    "collision.fl-vb-psmc.joint_range_exceeded_rad": _out_of_range("collision"),
+    "human_push.fl-vb-psmc.joint_range_exceeded_rad": _out_of_range("human_push"),
     "robustness.all_finite": _diverged_sample,
     "robustness.linear_stable": ("ks_flipped", "full", "full"),
     "robustness.max_joint_velocity_rad_s": ("v_tripled", "full", "full"),

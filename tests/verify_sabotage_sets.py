@@ -27,7 +27,9 @@ TS = "0.3"
 
 #: the bench of the full run (every scenario, corners): loose enough for the good set on short horizons
 R_FULL = {"tip_error_m": 0.003, "robust_tip_error_m": 0.010, "velocity_tolerance": 0.35,
-          "residual_vibration_strain": 2e-3, "recovery_overshoot_rad": 0.08, "min_damping_ratio": 0.002}
+          "residual_vibration_strain": 2e-3, "recovery_overshoot_rad": 0.08, "min_damping_ratio": 0.002,
+          # the large push presses the paper arm ~8 mrad into its end stop at this time scale
+          "joint_range_exceeded_rad": 0.02}
 #: collision only, the nominal recovery and a contact-force limit far above any impact
 R_COLLISION = {"recovery_overshoot_rad": 0.05, "max_contact_force_n": 1e4}
 #: a contact-force limit below the statics floor F_c / L of the shared torque limit: any contact fails it

@@ -18,28 +18,14 @@ low-pass, else the Nyquist band ``fs/2``. The offset and ``sign`` are the firmwa
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 __all__ = ["StrainSignal", "strain_signal", "bridge_factor", "strain_chain", "sensor_options"]
 
 _BRIDGE = {"quarter": 0.25, "half": 0.5, "full": 1.0}
 
 
-@dataclass(frozen=True)
-class StrainSignal:
-    """``strain_gauge.signal`` fields (SI; the same names as the robot file section)."""
-    unit: str = "strain"
-    bridge: str = "quarter"
-    gauge_factor: float = 2.0
-    excitation_v: float = 5.0
-    amplifier_gain: float = 1.0
-    adc_bits: int | None = None
-    adc_range_v: float | None = None
-    offset: float = 0.0
-    sign: float = 1.0
-    noise_rms: float | None = None          # V at the ADC input
-    noise_density: float | None = None      # V/sqrt(Hz) at the ADC input
-    anti_alias_hz: float | None = None
+#: the robot file's ``strain_gauge.signal`` section (one definition, fltune.strain_signal)
+from fltune.strain_signal import StrainSignal  # noqa: E402
 
 
 def strain_signal(robot):
@@ -53,19 +39,30 @@ def bridge_factor(bridge: str, gauge_factor: float) -> float:
 
 
 def strain_chain(sig, sample_rate_hz: float) -> tuple[float, float, float]:
-    """``(noise_std, adc_step, anti_alias_hz)`` referred to strain (m/m, m/m, Hz) for ``sig``."""
+    """``(noise_std, adc_step, anti_alias_hz)`` referred to strain (m/m, m/m, Hz) for ``sig``.
+
+    ``noise_rms`` is in the signal's own unit (docs/robot-description.md), so it becomes strain through
+    ``signal_per_strain``; ``noise_density_v_per_sqrt_hz`` is the amplifier's input noise (V/sqrt(Hz)),
+    which the gain amplifies like the bridge output, so it becomes strain through ``V_ex * b(GF)`` over the
+    noise bandwidth (``pi/2 * anti_alias_hz`` behind the first-order anti-alias low-pass, else the Nyquist
+    band ``fs/2``); the two add in power. The ADC step ``adc_range_v / 2**adc_bits`` (V at the ADC) becomes
+    strain through ``G_a V_ex b(GF)`` (bench-models.md, "Strain-gauge bridge in bending").
+    """
     if sig is None:
         return 0.0, 0.0, 0.0
-    volts_per_strain = (float(sig.amplifier_gain) * float(sig.excitation_v)
-                        * bridge_factor(getattr(sig, "bridge", "quarter"), sig.gauge_factor))
     aa = float(getattr(sig, "anti_alias_hz", None) or 0.0)
-    noise_v = getattr(sig, "noise_rms", None)
-    if noise_v is None and getattr(sig, "noise_density", None) is not None:
-        bw = 0.5 * math.pi * aa if aa > 0 else 0.5 * float(sample_rate_hz)
-        noise_v = float(sig.noise_density) * math.sqrt(bw)
-    bits, span = getattr(sig, "adc_bits", None), getattr(sig, "adc_range_v", None)
-    q_v = float(span) / 2.0 ** int(bits) if bits and span else 0.0
-    return float(noise_v or 0.0) / volts_per_strain, q_v / volts_per_strain, aa
+    noise = float(getattr(sig, "noise_rms", None) or 0.0) / float(sig.signal_per_strain)
+    dens = float(getattr(sig, "noise_density_v_per_sqrt_hz", None) or 0.0)
+    q = 0.0
+    if sig.excitation_v is not None:
+        bridge_v_per_strain = float(sig.excitation_v) * bridge_factor(sig.bridge, sig.gauge_factor)
+        if dens > 0.0:
+            bw = 0.5 * math.pi * aa if aa > 0 else 0.5 * float(sample_rate_hz)
+            noise = math.hypot(noise, dens * math.sqrt(bw) / bridge_v_per_strain)
+        bits, span = getattr(sig, "adc_bits", None), getattr(sig, "adc_range_v", None)
+        if bits and span:
+            q = float(span) / 2.0 ** int(bits) / (float(sig.amplifier_gain) * bridge_v_per_strain)
+    return noise, q, aa
 
 
 def sensor_options(robot, *, seed: int = 0, quantise_encoder: bool = True):

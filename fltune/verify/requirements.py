@@ -50,6 +50,8 @@ REQUIREMENT_KEYS: dict[str, tuple[Any, str, str]] = {
                             "scenario; default: not checked"),
     "robust_tip_error_m": (None, "m", "max tip error over the robustness samples and corners; "
                            "default: tip_error_m (null disables; nominal_only on tip_error_m skips it)"),
+    "joint_range_exceeded_rad": (0.0, "rad", "largest excursion of the joint beyond joint.range (end-stop "
+                                 "penetration) in each nominal scenario; 0: the joint stays in range"),
     "load_cell_bandwidth_hz": (30.0, "Hz", "bandwidth of the load cell + DAQ that the collision's "
                                "contact force is read through (second-order low-pass, damping 0.7); "
                                "default 30 Hz: bench DAQ chains filter at 10-100 Hz, well below a "

@@ -404,8 +404,7 @@ def nominal_checks(scen_out: dict, req) -> list[Check]:
                 "residual_vibration_strain", "1", "after the large and the cyclic push (detrended)")
     for sc in ("free_motion", "collision", "human_push"):   # issue 12: the joint stays in range
         if fl in scen_out.get(sc, {}):
-            checks.append(check_max(f"{sc}.{fl}.joint_range_exceeded_rad",
-                                    scen_out[sc][fl]["joint_range_exceeded_rad"], 0.0, "rad",
-                                    "largest excursion beyond joint.range (end-stop penetration); "
-                                    "0 = the joint stayed in range", kind="simulation"))
+            add_max(f"{sc}.{fl}.joint_range_exceeded_rad", scen_out[sc][fl]["joint_range_exceeded_rad"],
+                    "joint_range_exceeded_rad", "rad",
+                    "largest excursion beyond joint.range (end-stop penetration); 0 = the joint stayed in range")
     return checks
