@@ -17,6 +17,7 @@ from typing import Any
 from fltune.errors import InputError
 
 __all__ = ["read_yaml", "read_yaml_with_nulls", "atomic_write_files", "check_input_file", "read_text_bounded",
+           "read_bytes_bounded",
            "MAX_YAML_BYTES", "atomic_write_text", "atomic_write_bytes", "dump_yaml", "dump_json",
            "canonical_hash", "to_plain", "nonfinite_from_text", "parse_float", "format_float"]
 
@@ -147,6 +148,22 @@ def check_input_file(path, max_bytes: int, what: str = "file") -> int:
         raise InputError(f"is {st.st_size} bytes, larger than the limit for a {what} "
                          f"({max_bytes} bytes)", source=str(path))
     return int(st.st_size)
+
+
+def read_bytes_bounded(path, max_bytes: int = MAX_YAML_BYTES, what: str = "file") -> bytes:
+    """The bytes of a regular file of at most ``max_bytes`` (see :func:`check_input_file`): what a hash
+    of an input (the verification record's ``params_sha256``) is computed from, never a FIFO's stream."""
+    check_input_file(path, max_bytes, what)
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read(max_bytes + 1)
+    except OSError as exc:
+        raise InputError(f"cannot read the {what} ({exc.__class__.__name__}: {exc.strerror or exc})",
+                         source=str(path)) from None
+    if len(raw) > max_bytes:
+        raise InputError(f"grew beyond the limit for a {what} ({max_bytes} bytes) while it was read",
+                         source=str(path))
+    return raw
 
 
 def read_text_bounded(path, max_bytes: int, what: str = "file") -> str:

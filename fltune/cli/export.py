@@ -21,11 +21,9 @@ def _verification(params_file, params_sha256: str, record_file) -> tuple[dict, s
     if record_file is None:
         return verification_block(params_sha256), (f"export: {params_file} is NOT verified (no "
                                                     f"--verified-by): passed false, FLTUNE_VERIFIED 0")
-    try:
-        record_bytes = Path(record_file).read_bytes()
-        params_bytes = Path(params_file).read_bytes()
-    except FileNotFoundError as exc:
-        raise InputError("file not found", source=str(exc.filename)) from None
+    from fltune.fileio import read_bytes_bounded
+    record_bytes = read_bytes_bounded(record_file, what="verification record")
+    params_bytes = read_bytes_bounded(params_file, what="parameter set")
     record, block = accept_record(record_bytes, params_bytes, record_source=str(record_file),
                                   params_source=str(params_file))
     if block["params_sha256"] != params_sha256:   # the file changed since it was parsed

@@ -88,10 +88,8 @@ def load_judged_params(path) -> tuple[dict, str]:
     from fltune.params import load_params
 
     def digest():
-        try:
-            return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-        except FileNotFoundError:
-            raise InputError("file not found", source=str(path)) from None
+        from fltune.fileio import read_bytes_bounded
+        return hashlib.sha256(read_bytes_bounded(path, what="parameter set")).hexdigest()
     before = digest()
     params = load_params(path)
     if digest() != before:
