@@ -41,8 +41,8 @@ class LazyGroup(click.Group):
         if name not in COMMANDS:
             return None
         module_name, short = COMMANDS[name]
-        if ctx is not None and ctx.resilient_parsing:
-            return click.Command(name, help=short, short_help=short)
+        # Shell completion parses resiliently and needs the real options: import the module (the
+        # command modules import only click at module level, ~30 ms for all of them).
         # ``fltune --help`` formats the listing: give the short help without importing.
         if ctx is not None and ctx.info_name is not None and _only_listing(ctx):
             return click.Command(name, help=short, short_help=short)
