@@ -19,6 +19,7 @@ nav:
       - Verify and tune: verify.md
       - Export and firmware: firmware-integration.md
       - Simulator: simulator.md
+      - Sweeps and clusters: sweep.md
   - Theory:
       - Modal model: theory-modal-model.md
       - Controllers: theory-controllers.md
