@@ -64,15 +64,31 @@ def summary_lines(model) -> list[str]:
 @click.option("--modes", "n_modes", type=click.IntRange(1, 10), default=3, show_default=True,
               help="Number of modes (1-10).")
 @click.option("--strain-log", type=click.Path(dir_okay=False), default=None,
-              help="Measured strain ring-down, CSV with columns time (s), strain (m/m; "
+              help="Measured strain ring-down: CSV (',' ';' or tab, decimal commas and a "
+                   "metadata block allowed) or MATLAB .mat, with columns time (s), strain (m/m; "
                    "microstrain with --microstrain), uniformly sampled, >= 100 rows: calibrate "
                    "frequencies and damping.")
 @click.option("--motor-log", type=click.Path(dir_okay=False), default=None,
-              help="Measured motor log, CSV with columns time (s), angle (rad, joint side) "
-                   "and torque (N m, joint side) or current (A, times joint.torque_constant x "
-                   "gear_ratio), >= 200 rows: identify joint inertia and friction.")
+              help="Measured motor log (CSV or .mat, as --strain-log) with columns time (s), "
+                   "angle (rad, joint side) and torque (N m, joint side) or current (A, times "
+                   "joint.torque_constant x gear_ratio), >= 200 rows: identify joint inertia and "
+                   "friction.")
+@click.option("--time-column", default=None, metavar="NAME[unit]",
+              help="Column (or .mat variable) holding the time in the logs, e.g. 'Zeit[ms]' or "
+                   "'#1[ms]' (column number). Units: s, ms, us, ns. Default: time.")
+@click.option("--strain-column", default=None, metavar="NAME[unit]",
+              help="Strain column, e.g. 'MAIN.fStrain[ue]'. Units: m/m, mm/m, ue. Default: strain.")
+@click.option("--angle-column", default=None, metavar="NAME[unit]",
+              help="Joint angle column of the motor log, e.g. 'pos[deg]'. Units: rad, mrad, deg, "
+                   "rev. Default: angle.")
+@click.option("--torque-column", default=None, metavar="NAME[unit]",
+              help="Joint torque column of the motor log, e.g. 'tau[mNm]'. Units: Nm, mNm. "
+                   "Default: torque.")
+@click.option("--current-column", default=None, metavar="NAME[unit]",
+              help="Motor current column of the motor log (used when there is no torque column, "
+                   "or when named), e.g. 'iq[mA]'. Units: A, mA. Default: current.")
 @click.option("--microstrain", is_flag=True, help="The strain log's strain column is in "
-              "microstrain (1e-6 m/m).")
+              "microstrain (1e-6 m/m); the same as --strain-column 'strain[ue]'.")
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False), default=None,
               help="Write fit plots (PNG) into this directory (created; only with logs).")
 @click.option("--accept-poor-fit", is_flag=True, help="Use a log fit that fails a quality gate "
@@ -80,7 +96,8 @@ def summary_lines(model) -> list[str]:
               "with a warning. Without it such a fit is exit 2 and no model is written.")
 @handle_errors
 def command(robot_file, output, as_json, n_modes, strain_log, motor_log, microstrain, plots_dir,
-            accept_poor_fit=False):
+            accept_poor_fit=False, time_column=None, strain_column=None, angle_column=None,
+            torque_column=None, current_column=None):
     """Robot description (+ measured logs) -> modal model.
 
     Computes the exact Euler-Bernoulli modes of the link clamped at the hub with the payload at
@@ -92,6 +109,9 @@ def command(robot_file, output, as_json, n_modes, strain_log, motor_log, microst
     Examples:
       fltune identify recipes/paper-al-beam.yaml -o model.yaml
       fltune identify recipes/paper-al-beam.yaml --json --modes 5
+      fltune identify recipes/paper-al-beam.yaml -o model.yaml \\
+        --strain-log recipes/logs/paper-al-beam-ringdown-twincat.txt \\
+        --time-column 'Time[ms]' --strain-column 'MAIN.fStrain'
     """
     from fltune.fileio import dump_json, dump_yaml
     from fltune.model import build_model
@@ -101,9 +121,16 @@ def command(robot_file, output, as_json, n_modes, strain_log, motor_log, microst
     robot = load_robot(robot_file)
     model = build_model(robot, n_modes)
     report = None
+    columns = {q: v for q, v in (("time", time_column), ("strain", strain_column),
+                                 ("angle", angle_column), ("torque", torque_column),
+                                 ("current", current_column)) if v is not None}
+    if columns and not (strain_log or motor_log):
+        from fltune.errors import InputError
+        raise InputError("column options need --strain-log or --motor-log",
+                         field="--" + next(iter(columns)) + "-column")
     if strain_log or motor_log:
         model, report = _calibrate(robot, model, strain_log, motor_log, plots_dir, microstrain,
-                                   n_modes, accept_poor_fit)
+                                   n_modes, accept_poor_fit, columns=columns or None)
     data = model.to_dict()
     if report is not None and "identification" not in data:
         from fltune.fileio import to_plain
@@ -151,7 +178,7 @@ def _report_lines(report) -> list[str]:
 
 
 def _calibrate(robot, model, strain_log, motor_log, plots_dir, microstrain, n_modes,
-               accept_poor_fit=False):
+               accept_poor_fit=False, columns=None):
     from fltune.errors import FltuneError
     try:
         from fltune.ident import identify_from_logs
@@ -160,4 +187,5 @@ def _calibrate(robot, model, strain_log, motor_log, plots_dir, microstrain, n_mo
                           "is missing from this installation") from None
     return identify_from_logs(robot, model, strain_log=strain_log, motor_log=motor_log,
                               plots_dir=plots_dir, microstrain=microstrain, n_modes=n_modes,
-                              accept_poor_fit=accept_poor_fit)
+                              accept_poor_fit=accept_poor_fit,
+                              **({"columns": columns} if columns else {}))

@@ -78,7 +78,7 @@ def identify_from_logs(robot, model, *, strain_log=None, motor_log=None, plots_d
                        motor_link_attached: bool = True, torque_hold: str = "zoh",
                        gravity_term: bool | None = None, update_inertia: bool = False,
                        confidence: float = 0.95, strain_excitation: str = "ringdown",
-                       accept_poor_fit: bool = False):
+                       accept_poor_fit: bool = False, columns: dict | None = None):
     """Calibrate ``model`` from a strain log and/or a motor log.
 
     Parameters
@@ -118,6 +118,9 @@ def identify_from_logs(robot, model, *, strain_log=None, motor_log=None, plots_d
     accept_poor_fit : bool
         Use a fit that fails a quality gate (:mod:`fltune.ident.gates`) anyway, with a warning;
         by default such a fit raises :class:`fltune.ident.gates.PoorFitError` (exit 2).
+    columns : dict, optional
+        Column specs by quantity for both logs (``{"time": "Zeit[ms]", "strain": "#2[ue]"}``,
+        see :mod:`fltune.ident.columns`); the strain spec is optional in a motor log.
 
     Returns
     -------
@@ -147,7 +150,8 @@ def identify_from_logs(robot, model, *, strain_log=None, motor_log=None, plots_d
     # ---------------------------------------------------------------- motor log
     if motor_log is not None:
         from fltune.ident.motor_fit import fit_motor
-        mlog = motor_log if isinstance(motor_log, MotorLog) else read_motor_log(motor_log, robot)
+        mlog = motor_log if isinstance(motor_log, MotorLog) else read_motor_log(motor_log, robot,
+                                                                                columns=columns)
         g_term = (bool(motor_link_attached and robot.gravity_m_s2 != 0.0)
                   if gravity_term is None else bool(gravity_term))
         mfit = fit_motor(mlog.t, mlog.angle, mlog.torque, torque_hold=torque_hold,
@@ -249,7 +253,7 @@ def identify_from_logs(robot, model, *, strain_log=None, motor_log=None, plots_d
     if strain_log is not None:
         from fltune.ident.modal_fit import fit_modes as _fit_modes
         slog = (strain_log if isinstance(strain_log, StrainLog)
-                else read_strain_log(strain_log, microstrain=microstrain))
+                else read_strain_log(strain_log, microstrain=microstrain, columns=columns))
         peak = float(max(abs(slog.strain.max()), abs(slog.strain.min())))
         if peak > STRAIN_PLAUSIBLE:
             warnings.append(f"strain log: peak |strain| {peak:.3g} m/m is beyond what a metal link "
@@ -313,7 +317,9 @@ def identify_from_logs(robot, model, *, strain_log=None, motor_log=None, plots_d
                             "widened accordingly; check the plot")
         report["strain_log"] = {
             "file": slog.source, "n_samples": slog.n_samples, "sample_rate_hz": slog.sample_rate_hz,
-            "unit": "microstrain" if microstrain else "m/m", "joint_held": bool(joint_held),
+            "unit": ("microstrain" if microstrain else
+                     (getattr(slog, "units", None) or {}).get("strain", "SI").replace("SI", "m/m")),
+            "joint_held": bool(joint_held), "columns_read_in": getattr(slog, "units", None),
             "compared_with": f"{boundary} modes", "fit": sfit.to_dict()}
         report["calibration"] = {
             "method": "EI_eff = EI (f_meas/f_geo)^2 from mode 1; model rebuilt (build_model)",
