@@ -175,8 +175,10 @@ def resolve_columns(columns: list[Column], specs: dict[str, ColumnSpec], require
                              f" the file has {_available(columns)}", field=spec.option or q,
                              source=src)
         if len(found) > 1:
+            listed = ", ".join(f"{c.label!r}" + (f" #{c.number}" if c.number else "")
+                               for c in found[:10])
             raise InputError(f"column name {spec.text!r} matches {len(found)} columns "
-                             f"({_available(found)}): name one exactly"
+                             f"({listed}): name one exactly"
                              + (" or by number, e.g. --" + q + "-column '#"
                                 + str(found[1].number) + "'" if found[1].number else ""),
                              field=spec.option or q, source=src)
