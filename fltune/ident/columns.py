@@ -121,6 +121,11 @@ class Column:
     unit: str | None                   # unit stated in the file (header or units row)
     position: int                      # 0-based index in the file's column list
     number: int | None = None          # 1-based CSV column number (for "#N"), None for MAT
+    aliases: tuple[str, ...] = ()      # other names shown to the user (MAT labels, names lists)
+
+    @property
+    def shown(self) -> str:
+        return repr(self.label) + (f" ({', '.join(self.aliases)})" if self.aliases else "")
 
 
 def _match(spec: ColumnSpec, columns: list[Column]) -> list[Column]:
@@ -131,7 +136,7 @@ def _match(spec: ColumnSpec, columns: list[Column]) -> list[Column]:
 
 
 def _available(columns: list[Column]) -> str:
-    shown = ", ".join(repr(c.label) for c in columns[:40])
+    shown = ", ".join(c.shown for c in columns[:40])
     more = f" (+{len(columns) - 40} more)" if len(columns) > 40 else ""
     return (shown + more) or "none"
 

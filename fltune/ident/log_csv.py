@@ -11,6 +11,7 @@ refused). The header row is the nearest row above the data block whose cells are
 non-numeric; if that row is a *units row* (every cell a unit: ``s``, ``[ms]``, ``(ue)``), the row
 above it is the header and the units row gives the units. Everything above the header is the
 metadata block and is not parsed. Every row after the header is data and is parsed strictly.
+A file without any such row has no header: its columns answer to ``#1``, ``#2``, ... only.
 
 Decimal mark: with ``,`` as separator only ``.``; a decimal comma there is ambiguous and refused.
 With ``;`` or tab, the first cell with a ``.`` or a ``,`` fixes the mark for the file; a cell with
@@ -62,8 +63,9 @@ class CsvLayout:
         cols = []
         for i, (raw, unit) in enumerate(zip(self.names, self.units)):
             base, _ = split_unit(raw)
-            keys = tuple(dict.fromkeys((_norm_name(raw), _norm_name(base))))
-            cols.append(Column(label=raw.strip(), keys=keys, unit=unit, position=i, number=i + 1))
+            keys = tuple(k for k in dict.fromkeys((_norm_name(raw), _norm_name(base))) if k)
+            cols.append(Column(label=raw.strip() or f"#{i + 1}", keys=keys, unit=unit, position=i,
+                               number=i + 1))
         return cols
 
 
@@ -138,9 +140,8 @@ def sniff_layout(lines: list[str], src: str, at_eof: bool) -> CsvLayout:
                       or rows[k] is None):
         k -= 1
     if k < 0:
-        raise InputError(f"no header row above the data at line {start + 1}: expected a row of "
-                         "column names (e.g. 'time,strain'), or name the columns by number "
-                         "(--time-column '#1')", field="header", source=src)
+        # no header row: the columns answer to their numbers only ('#1', '#2', ...)
+        return CsvLayout(sep, start + 1, ("",) * n, (None,) * n, start, n)
     header, units_row = k, None
     if all(is_unit_token(c) for c in rows[k]):
         p = k - 1

@@ -241,8 +241,10 @@ def read_mat_columns(path, src: str) -> list[tuple[Column, np.ndarray]]:
             n, u = split_unit(al)
             unit = unit or u
             keys += [_norm_name(al), _norm_name(n)]
-        out.append((Column(label=label, keys=tuple(dict.fromkeys(keys)), unit=unit, position=i),
-                    arr))
+        shown = tuple(al for al in aliases if _norm_name(al) != _norm_name(label)
+                      and "values" not in al)
+        out.append((Column(label=label, keys=tuple(dict.fromkeys(keys)), unit=unit, position=i,
+                           aliases=shown), arr))
     if not out and b.objects:
         raise InputError(f"holds {', '.join(b.objects)[:80]}: {_OBJECT_FIX}", source=src)
     if not out:
