@@ -386,3 +386,12 @@ def test_unit_tables_against_hand_values():
     assert unit_factor("time", "µs") == 1e-6 and unit_factor("time", "ms") == 1e-3
     assert unit_factor("torque", "N m") == 1.0 and unit_factor("torque", "mNm") == 1e-3
     assert unit_factor("strain", "V") is None
+
+
+def test_a_text_column_and_twincat_eof_tag_are_read(tmp_path, ring_ref):
+    rows = "".join(f"{a!r};{b!r};OK\n".replace(".", ",")
+                   for a, b in zip(ring_ref.t.tolist(), ring_ref.strain.tolist()))
+    p = _write(tmp_path, "txt.csv", "Gain;1;2\nOffset;0;0\n\ntime;strain;status\n" + rows + "EOF\n")
+    log = read_strain_log(p)
+    np.testing.assert_allclose(log.strain, ring_ref.strain, rtol=1e-15)
+    assert log.n_samples == ring_ref.n_samples

@@ -6,8 +6,9 @@ The first :data:`SNIFF_MAX_LINES` lines (at most :data:`SNIFF_MAX_CHARS` charact
 with each candidate separator (tab, ``;``, ``,``). A *data row* has at least two cells, every
 cell (trailing empty cells dropped) a number: ``1.5``, ``-2e-3``, or with ``;``/tab separators
 also ``1,5``. The data block starts at the first of :data:`BLOCK_ROWS` consecutive data rows with
-the same number of cells. The separator is the one whose data block starts first (a tie is
-refused). The header row is the nearest row above the data block whose cells are all
+the same number of cells (if no separator gives such a block, rows with at least two numeric cells
+and the same numeric/text pattern count, for logs with a text column). The separator is the one
+whose data block starts first (a tie is refused). The header row is the nearest row above the data block whose cells are all
 non-numeric; if that row is a *units row* (every cell a unit: ``s``, ``[ms]``, ``(ue)``), the row
 above it is the header and the units row gives the units. Everything above the header is the
 metadata block and is not parsed. Every row after the header is data and is parsed strictly.
@@ -84,20 +85,35 @@ def _cells(line: str, sep: str) -> list[str] | None:
     return row
 
 
-def _data_start(rows: list[list[str] | None], sep: str, at_eof: bool):
-    """Index of the first data block and its cell count, or None."""
+def _pattern(r, sep):
+    return tuple(_is_num(c, sep) for c in r)
+
+
+def _is_data(r, sep, relaxed: bool) -> bool:
+    if not r or len(r) < 2:
+        return False
+    p = _pattern(r, sep)
+    return all(p) if not relaxed else sum(p) >= 2
+
+
+def _data_start(rows: list[list[str] | None], sep: str, at_eof: bool, relaxed: bool = False):
+    """Index of the first data block and its cell count, or None.
+
+    ``relaxed``: a data row needs only 2 numeric cells (a text column such as a status), and the
+    rows of the block share the same numeric/text pattern.
+    """
     n_rows = len(rows)
     for i in range(n_rows):
         r = rows[i]
-        if not r or len(r) < 2 or not all(_is_num(c, sep) for c in r):
+        if not _is_data(r, sep, relaxed):
             continue
-        n, run, j = len(r), 0, i
+        n, run, j, pat = len(r), 0, i, _pattern(r, sep)
         while j < n_rows and run < BLOCK_ROWS:
             rj = rows[j]
             if rj is not None and len(rj) == 0:
                 j += 1
                 continue  # blank line
-            if rj is None or len(rj) != n or not all(_is_num(c, sep) for c in rj):
+            if rj is None or len(rj) != n or _pattern(rj, sep) != pat:
                 break
             run += 1
             j += 1
@@ -118,6 +134,11 @@ def sniff_layout(lines: list[str], src: str, at_eof: bool) -> CsvLayout:
         d = _data_start(rows, sep, at_eof)
         if d is not None:
             found[sep] = d
+    if not found:          # no all-numeric block: allow text columns (a status, a date)
+        for sep in SEPARATORS:
+            d = _data_start(split[sep], sep, at_eof, relaxed=True)
+            if d is not None:
+                found[sep] = d
     if not found:
         # no block of numbers: the legacy layout (',' and a header on the first non-blank line),
         # so that the strict parser names the first bad cell and its line
@@ -276,6 +297,8 @@ def _stream(line_iter, layout: CsvLayout, wanted: dict, src: str, max_rows: int)
                 continue
             if not row or all(not cell.strip() for cell in row):
                 continue
+            if len(row) == 1 and row[0].strip() == "EOF":
+                continue          # TwinCAT Scope's optional end-of-file tag
             n_rows += 1
             if n_rows > max_rows:
                 raise InputError(f"more than {max_rows} samples (the limit of a log): decimate or "
