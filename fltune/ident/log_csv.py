@@ -288,14 +288,15 @@ def _stream(line_iter, layout: CsvLayout, wanted: dict, src: str, max_rows: int)
     width = len(layout.names)
     data = {q: array("d") for q in wanted}
     where = array("l")
-    mark: list = [None, 0]
+    mark: list = [".", 0] if layout.separator == "," else [None, 0]
+    fast = [(q, col.position, col.label) for q, col in wanted.items()]
     n_rows = 0
     try:
         for row in rows:
             lineno = rows.line_num + offset
             if lineno <= layout.last_header_line:
                 continue
-            if not row or all(not cell.strip() for cell in row):
+            if not row or not "".join(row).strip():
                 continue
             if len(row) == 1 and row[0].strip() == "EOF":
                 continue          # TwinCAT Scope's optional end-of-file tag
@@ -309,10 +310,16 @@ def _stream(line_iter, layout: CsvLayout, wanted: dict, src: str, max_rows: int)
                 raise InputError(f"{len(row)} values at line {lineno} but the header has {width} "
                                  f"columns, got {layout.separator.join(row)[:80]!r}{hint}",
                                  field="row", source=src)
-            for q, col in wanted.items():
-                j = col.position
-                data[q].append(_parse(row[j] if j < len(row) else "", layout.separator, mark,
-                                      lineno, col.label, src))
+            for q, j, label in fast:
+                c = row[j].strip() if j < len(row) else ""
+                if mark[0] == "." and _POINT_RE.match(c):      # the common case, inline
+                    v = float(c)
+                    if not math.isfinite(v):
+                        raise InputError(f"must be finite, got {c[:40]} at line {lineno}",
+                                         field=label, source=src)
+                else:
+                    v = _parse(c, layout.separator, mark, lineno, label, src)
+                data[q].append(v)
             where.append(lineno)
     except csv.Error as exc:
         raise InputError(f"malformed CSV at line {rows.line_num + offset}: {exc} (an unterminated "
