@@ -395,3 +395,33 @@ def test_a_text_column_and_twincat_eof_tag_are_read(tmp_path, ring_ref):
     log = read_strain_log(p)
     np.testing.assert_allclose(log.strain, ring_ref.strain, rtol=1e-15)
     assert log.n_samples == ring_ref.n_samples
+
+
+@pytest.mark.skipif(not HAS_H5PY, reason="h5py not installed")
+def test_v73_simulink_struct_array_of_references(tmp_path, motor_ref):
+    """Simulink 'Structure With Time' with two signals saved -v7.3: fields hold HDF5 references."""
+    import h5py
+    p = tmp_path / "sl.mat"
+    with h5py.File(p, "w", userblock_size=512) as f:
+        g = f.create_group("mlog")
+        g.attrs["MATLAB_class"] = np.bytes_("struct")
+        g.create_dataset("time", data=motor_ref.t[None, :]).attrs["MATLAB_class"] = np.bytes_("double")
+        s = g.create_group("signals")
+        s.attrs["MATLAB_class"] = np.bytes_("struct")
+        refs = f.create_group("#refs#")
+        vals, labs = [], []
+        for i, (lab, arr) in enumerate((("angle [deg]", np.degrees(motor_ref.angle)),
+                                        ("torque", motor_ref.torque))):
+            dv = refs.create_dataset(f"v{i}", data=arr[None, :])
+            dv.attrs["MATLAB_class"] = np.bytes_("double")
+            dl = refs.create_dataset(f"l{i}", data=np.array([[ord(c) for c in lab]], np.uint16).T)
+            dl.attrs["MATLAB_class"] = np.bytes_("char")
+            vals.append(dv.ref)
+            labs.append(dl.ref)
+        s.create_dataset("values", data=np.array([vals], dtype=h5py.ref_dtype).T)
+        s.create_dataset("label", data=np.array([labs], dtype=h5py.ref_dtype).T)
+    with open(p, "r+b") as fh:
+        fh.write(b"MATLAB 7.3 MAT-file".ljust(128))
+    log = read_motor_log(p)
+    np.testing.assert_allclose(log.angle, motor_ref.angle, rtol=1e-12, atol=1e-18)
+    np.testing.assert_array_equal(log.torque, motor_ref.torque)

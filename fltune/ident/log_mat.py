@@ -92,7 +92,12 @@ def _load_v73(path, src):
         if isinstance(node, h5py.Group):
             if cls and cls != "struct":
                 return _Opaque(cls)
-            return {k: conv(f, node[k]) for k in node.keys() if not k.startswith("#")}
+            d = {k: conv(f, node[k]) for k in node.keys() if not k.startswith("#")}
+            lens = {len(v) if isinstance(v, list) else -1 for v in d.values()}
+            if len(lens) == 1 and min(lens) > 1:      # a struct array: fields of references
+                n = lens.pop()
+                return [{k: v[i] for k, v in d.items()} for i in range(n)]
+            return d
         if node.attrs.get("MATLAB_empty", 0):
             return np.zeros(0)
         budget[0] -= int(node.size)
