@@ -425,3 +425,11 @@ def test_v73_simulink_struct_array_of_references(tmp_path, motor_ref):
     log = read_motor_log(p)
     np.testing.assert_allclose(log.angle, motor_ref.angle, rtol=1e-12, atol=1e-18)
     np.testing.assert_array_equal(log.torque, motor_ref.torque)
+
+
+def test_a_strain_column_option_with_only_a_motor_log_must_be_found():
+    from fltune.cli.main import main as cli
+    res = CliRunner().invoke(cli, ["identify", str(PAPER), "--motor-log", str(MOTOR),
+                                   "--strain-column", "gauge[ue]"])
+    assert res.exit_code == 2
+    assert "missing column 'gauge[ue]' (from --strain-column)" in res.output

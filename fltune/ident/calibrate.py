@@ -150,8 +150,9 @@ def identify_from_logs(robot, model, *, strain_log=None, motor_log=None, plots_d
     # ---------------------------------------------------------------- motor log
     if motor_log is not None:
         from fltune.ident.motor_fit import fit_motor
-        mlog = motor_log if isinstance(motor_log, MotorLog) else read_motor_log(motor_log, robot,
-                                                                                columns=columns)
+        mlog = motor_log if isinstance(motor_log, MotorLog) else read_motor_log(
+            motor_log, robot, columns=columns,
+            require_strain=bool(columns and columns.get("strain") and strain_log is None))
         g_term = (bool(motor_link_attached and robot.gravity_m_s2 != 0.0)
                   if gravity_term is None else bool(gravity_term))
         mfit = fit_motor(mlog.t, mlog.angle, mlog.torque, torque_hold=torque_hold,

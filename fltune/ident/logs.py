@@ -551,7 +551,7 @@ def motor_log_from_arrays(t, angle, torque=None, current=None, robot=None,
                     sample_rate_hz=fs, strain=eps)
 
 
-def read_motor_log(path, robot=None, columns=None) -> MotorLog:
+def read_motor_log(path, robot=None, columns=None, require_strain: bool = False) -> MotorLog:
     """Read and validate a motor log (``time``, ``angle``, ``torque`` or ``current``; CSV or .mat).
 
     Parameters
@@ -563,6 +563,9 @@ def read_motor_log(path, robot=None, columns=None) -> MotorLog:
     columns : dict, optional
         Column specs by quantity (``time``, ``angle``, ``torque``, ``current``, ``strain``),
         e.g. ``{"angle": "MAIN.fPos[deg]"}``. Naming ``torque`` or ``current`` selects it.
+    require_strain : bool
+        The (otherwise optional) strain column must be present: a ``strain`` spec given for this
+        log alone must not be ignored silently.
 
     Returns
     -------
@@ -579,8 +582,9 @@ def read_motor_log(path, robot=None, columns=None) -> MotorLog:
         one_of = ("torque",)
     elif "current" in specs and "torque" not in specs:
         one_of = ("current",)
-    cols = read_log_columns(path, required=("time", "angle") + (one_of if len(one_of) == 1 else ()),
-                            optional=("strain",), one_of=one_of if len(one_of) > 1 else (),
+    req = ("time", "angle") + (one_of if len(one_of) == 1 else ()) + (
+        ("strain",) if require_strain else ())
+    cols = read_log_columns(path, required=req, optional=() if require_strain else ("strain",), one_of=one_of if len(one_of) > 1 else (),
                             columns=specs)
     a = cols.arrays
     log = motor_log_from_arrays(a["time"], a["angle"], torque=a.get("torque"),
