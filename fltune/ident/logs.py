@@ -294,7 +294,7 @@ def read_log_columns(path, required: tuple[str, ...], optional: tuple[str, ...] 
             chosen.update(resolve_columns(cols, specs, required, optional, one_of, src))
             return {q: c for q, (c, _, _) in chosen.items()}
         raw, lines, layout = read_csv_table(path, src, select, MAX_LOG_LINE_CHARS, MAX_LOG_ROWS)
-        fmt = f"csv ({ {chr(9): 'tab', ';': ';', ',': ','}[layout.separator]} separated)"
+        fmt = "csv (" + {"\t": "tab", ";": "';'", ",": "','"}[layout.separator] + " separated)"
 
         def where(k, _lines=lines):
             return f"line {int(_lines[k])}" if 0 <= k < len(_lines) else f"line {k + 2}"
