@@ -13,7 +13,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from fltune.export.literals import c_double_literal, c_float_literal
+from fltune.export.literals import c_comment_text, c_double_literal, c_float_literal, c_string_literal
 
 __all__ = ["CField", "c_fields", "c_verification", "render_c_files", "RUNTIME_FILES"]
 
@@ -73,7 +73,7 @@ def c_fields(data: dict[str, Any]) -> list[CField]:
               "V, proxy velocity bound, rad/s (eq. 10)"),
         _real("time_constant_s", data["time_constant_s"], "H, sliding-manifold time constant, s (eq. 17)"),
         _real("strain_gain", data.get("strain_gain_signal", data["strain_gain_rad_s_per_strain"]),
-              f"K_s, (rad/s) per {data.get('strain_signal_unit', 'strain')} of the raw reading (eq. 32; "
+              f"K_s, (rad/s) per {_unit(data)} of the raw reading (eq. 32; "
               f"{data['strain_gain_rad_s_per_strain']!r} (rad/s) per unit strain)"),
         _array("sos_cmsis", data["filter_sos_cmsis"], "[FLTUNE_N_SOS][5]",
                "band-pass stages {b0, b1, b2, -a1, -a2} (CMSIS-DSP order, scipy a1, a2 negated); "
@@ -109,7 +109,7 @@ def _signal_and_schedule_fields(data: dict[str, Any], cap: int) -> list[CField]:
     rows += [[0.0] * cap] * (pcap - len(rows))
     return [
         _real("strain_signal_offset", data.get("strain_signal_offset", 0.0),
-              f"raw reading at zero strain, {data.get('strain_signal_unit', 'strain')} (subtracted)"),
+              f"raw reading at zero strain, {_unit(data)} (subtracted)"),
         _real("strain_signal_sign", data.get("strain_signal_sign", 1.0), "+1 or -1, applied after the offset"),
         _int("deflection_schedule_len", str(len(ms)), "payload rows of the schedule (0: none)"),
         _array("deflection_schedule_payload_kg", ms + [0.0] * (pcap - len(ms)), f"[{pcap}]",
@@ -121,10 +121,15 @@ def _signal_and_schedule_fields(data: dict[str, Any], cap: int) -> list[CField]:
     ]
 
 
+def _unit(data: dict[str, Any]) -> str:
+    """The strain signal's unit (free text from the robot file) made safe for a C comment."""
+    return c_comment_text(data.get("strain_signal_unit", "strain"))
+
+
 def _c_string(v: Any) -> str:
-    """A C string literal of a hash or version (hex digits, dots, letters; anything else escaped)."""
-    import json
-    return json.dumps("" if v is None else str(v), ensure_ascii=True)
+    """A C string literal of a hash or version (:func:`c_string_literal`: every quote, backslash,
+    ``?`` and non-printable byte escaped)."""
+    return c_string_literal("" if v is None else str(v))
 
 
 def c_verification(block: dict[str, Any] | None) -> dict[str, str]:
@@ -149,6 +154,9 @@ def _env():
         undefined=jinja2.StrictUndefined, keep_trailing_newline=True, autoescape=False,
         trim_blocks=False, lstrip_blocks=False)
     env.filters["c_double"] = c_double_literal
+    # the only ways free text reaches generated C (issue 14): a comment or a string literal
+    env.filters["c_comment"] = c_comment_text
+    env.filters["c_string"] = c_string_literal
     return env
 
 
