@@ -55,9 +55,12 @@ def bundled_recipe() -> Path:
                    "FLTUNE_VERIFIED 0: the C header then builds only with -DFLTUNE_ALLOW_UNVERIFIED).")
 @click.option("--time-scale", type=click.FloatRange(min=0.05, max=10.0), default=1.0, show_default=True,
               help="Scale verify's hold/contact/recovery durations.")
+@click.option("--runtime", type=click.Choice(("python", "c")), default="python", show_default=True,
+              help="Controller code in verify: the Python reference, or the exported C runtime compared "
+                   "with it (docs/verify.md).")
 @handle_errors
 def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, allow_unverified, time_scale,
-            scheduler="local"):
+            scheduler="local", runtime="python"):
     """Robot description -> model -> FL-VB-PSMC parameters -> verification -> firmware exports.
 
     Without ROBOT.yaml the bundled paper recipe (paper-al-beam) is used.
@@ -74,6 +77,9 @@ def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, allow_u
         from fltune.errors import InputError
         raise InputError("--strict and --allow-unverified contradict each other; give one",
                          field="--allow-unverified")
+    if runtime == "c":     # no compiler: exit 2 before anything runs
+        from fltune.export.c_build import require_c_compiler
+        require_c_compiler()
     path = Path(robot_file) if robot_file else bundled_recipe()
     out = Path(out_dir)
     ensure_output_dir(out, "--out")
@@ -95,7 +101,7 @@ def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, allow_u
     from fltune.scale.engine import use_scheduler
     with use_scheduler(scheduler):
         result = run_verify(params, monte_carlo=monte_carlo, jobs=jobs, seed=seed, report_dir=out / "verify",
-                            progress=bar, time_scale=time_scale)
+                            progress=bar, time_scale=time_scale, runtime=runtime)
     t3 = time.perf_counter()
     timings["verify_s"] = t3 - t2
     record, record_bytes = write_record(result, sha256_hex(params_bytes), params_file="params.yaml",

@@ -146,9 +146,14 @@ def write_record(result, params_sha256: str, *, params_file: str, overrides: dic
 @click.option("--require", "require", multiple=True, metavar="KEY=VALUE",
               help="Override a requirement (docs/verify.md keys), e.g. --require tip_error_m=0.001; "
                    "VALUE 'null' disables the check.")
+@click.option("--runtime", type=click.Choice(("python", "c")), default="python", show_default=True,
+              help="Controller code in the scenarios: the Python reference, or the exported C runtime "
+                   "compiled with the system C compiler and compared with Python (docs/verify.md).")
+@click.option("--precision", type=click.Choice(("double", "float")), default="double", show_default=True,
+              help="fltune_real of the C runtime (--runtime c).")
 @handle_errors
 def command(params_file, scenarios, report_dir, record_file, as_json, monte_carlo, jobs, seed, time_scale,
-            require, scheduler="local"):
+            require, scheduler="local", runtime="python", precision="double"):
     """Verify a parameter set: discrete closed-loop poles and margins, the paper's free-motion,
     collision and human-push experiments and robustness in nonlinear simulation; pass/fail checks.
 
@@ -173,7 +178,7 @@ def command(params_file, scenarios, report_dir, record_file, as_json, monte_carl
     with use_scheduler(scheduler):
         result = run_verify(params, scenarios=list(scenarios) or None, monte_carlo=monte_carlo, jobs=jobs,
                             seed=seed, report_dir=report_dir, progress=bar, time_scale=time_scale,
-                            requirements=overrides)
+                            requirements=overrides, runtime=runtime, precision=precision)
     if record_file or report_dir:
         write_record(result, params_sha256, params_file=params_file, overrides=overrides,
                      record_path=record_file, report_dir=report_dir)

@@ -56,7 +56,7 @@ def table_is_uniform(theta: list[float], rtol: float = UNIFORM_RTOL) -> bool:
 
 
 def runtime_data(params: dict[str, Any], *, controller: str = "fl-vb-psmc",
-                 source: str = "<params>") -> dict[str, Any]:
+                 source: str = "<params>", controller_params=None) -> dict[str, Any]:
     """The flat runtime parameter set of one controller variant from a design parameter set.
 
     Parameters
@@ -67,6 +67,9 @@ def runtime_data(params: dict[str, Any], *, controller: str = "fl-vb-psmc",
         One of :data:`CONTROLLER_VARIANTS`; the contract switches are applied (see module docstring).
     source : str
         File name for error messages.
+    controller_params : fltune.params.ControllerParams, optional
+        The full parameter set already parsed from ``params`` (possibly with a scenario's overrides
+        applied, e.g. verify's collision torque limit); default: parsed from ``params``.
 
     Returns
     -------
@@ -93,7 +96,8 @@ def runtime_data(params: dict[str, Any], *, controller: str = "fl-vb-psmc",
         raise InputError(f"must be one of {', '.join(CONTROLLER_VARIANTS)}, got {controller!r}",
                          field="controller", source=source)
     # One parser for every consumer: the controllers' own (validates, names the field on error).
-    full = ControllerParams.from_design_dict(params, source=source)
+    full = controller_params if controller_params is not None else \
+        ControllerParams.from_design_dict(params, source=source)
     eff = variant_params(controller, full)
     fs, kp, ki, kd = eff.sample_rate_hz, eff.kp, eff.ki, eff.kd
     F, V, H = eff.torque_limit_nm, eff.velocity_limit_rad_s, eff.time_constant_s

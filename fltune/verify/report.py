@@ -177,6 +177,13 @@ td.l,th.l{text-align:left}.pass{color:#070;font-weight:bold}.fail{color:#b00;fon
 ({{ n_pass }}/{{ n_checks }} checks). <b>{{ verdict }}</b>. fltune {{ version }}, parameter set {{ params_hash }}.
 Settings: scenarios {{ settings.scenarios|join(', ') }}; Monte Carlo {{ settings.monte_carlo }}; seed {{ settings.seed }}.</p>
 {% if warnings %}<h2>Warnings</h2><ul>{% for w in warnings %}<li>{{ w }}</li>{% endfor %}</ul>{% endif %}
+{% if rc %}<h2>Runtime comparison</h2>
+<p>Controller: the exported C runtime ({{ rc.precision }}), against the Python reference, both in the
+reference loop. Verdict C {{ "pass" if rc.verdict_c else "FAIL" }}, Python {{ "pass" if rc.verdict_python else "FAIL" }};
+{{ rc.n_different }} of {{ rc.n_compared }} values differ, largest relative difference {{ fmt(rc.max_relative_difference) }}.</p>
+{% if rc.metrics %}<table><tr><th class="l">metric</th><th>Python</th><th>C</th><th>|difference|</th><th>relative</th></tr>
+{% for m in rc.metrics[:40] %}<tr><td class="l">{{ m.metric }}</td><td>{{ fmt(m.python) }}</td><td>{{ fmt(m.c) }}</td><td>{{ fmt(m.abs_diff) }}</td><td>{{ fmt(m.rel_diff) }}</td></tr>
+{% endfor %}</table>{% if rc.metrics|length > 40 %}<p>{{ rc.metrics|length - 40 }} more in metrics.json (runtime_comparison).</p>{% endif %}{% endif %}{% endif %}
 
 <h2>Checks</h2>
 <p>Grouped by kind (docs/verify.md, "Check kinds"). Only the first three groups are independent
@@ -287,7 +294,8 @@ def render_html(result, images: dict[str, bytes]) -> str:
                       comparison=result.paper_comparison, tables=tables, linear_header=linear_header,
                       linear_rows=linear_rows, small_gain=lin.get("small_gain", {}), circle=circle_txt,
                       robust=robust, images=uris, requirements=result.requirements.to_dict(),
-                      verdict=result.verdict, check_groups=check_groups, robust_reqs=robust_reqs)
+                      verdict=result.verdict, check_groups=check_groups, robust_reqs=robust_reqs,
+                      rc=getattr(result, "runtime_comparison", None))
 
 
 _KIND_TITLES = {"simulation": "Simulation (independent)", "linear": "Linear, independent route",

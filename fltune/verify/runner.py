@@ -42,6 +42,8 @@ class SimTask:
     keep_series: bool = True
     tip_band_m: float = 0.002
     band_rad: float = 0.0087
+    #: runtime options (fltune.verify.runtime_compare): runtime "python"|"c", precision, method, quantise_encoder
+    runtime: dict | None = None
 
 
 @dataclass
@@ -59,6 +61,7 @@ class VerifyResult:
     series: dict = field(default_factory=dict)       # (scenario, key) -> {name: array}; not serialised
     params_meta: dict = field(default_factory=dict)
     report_files: list = field(default_factory=list)
+    runtime_comparison: dict | None = None           # --runtime c: C run against the Python reference
 
     @property
     def verdict(self) -> str:
@@ -82,6 +85,7 @@ class VerifyResult:
             "scenario_definitions": self.definitions,
             "settings": self.settings,
             "warnings": list(self.warnings),
+            **({"runtime_comparison": self.runtime_comparison} if self.runtime_comparison is not None else {}),
         }
 
 
@@ -132,9 +136,15 @@ def execute_task(task: SimTask) -> dict[str, Any]:
     if task.perturbation is not None:
         scen = dataclasses.replace(scen, delay_samples=int(task.perturbation.get("delay_samples", 0)))
     fallback = None
+    ropt = task.runtime or {}
+    if ropt:      # --runtime c / the reference run it is compared with (fltune.verify.runtime_compare)
+        from .runtime_compare import task_controller_and_scenario
+        ctrl, scen = task_controller_and_scenario(task, p, ctrl, scen)
     try:
-        res = simulate(model, ctrl, scen)
+        res = simulate(model, ctrl, scen, method=ropt.get("method", "auto"))
     except (RuntimeError, NotImplementedError) as exc:  # fast path trouble: the reference loop is ground truth
+        if ropt.get("method") == "reference":
+            raise
         fallback = f"{task.scenario}/{task.run.key}: fast simulation failed ({str(exc).splitlines()[0][:120]}); " \
                    f"reference loop used"
         ctrl = make_controller(task.run.controller, p)
@@ -189,7 +199,9 @@ def _plain_meta(meta: dict) -> dict:
 
 def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1, seed: int = 0,
                report_dir=None, progress: Callable | None = None, *, time_scale: float = 1.0,
-               linear: bool = True, requirements: dict | None = None) -> VerifyResult:
+               linear: bool = True, requirements: dict | None = None, runtime: str = "python",
+               precision: str = "double", quantise_encoder: bool | None = None,
+               _task_runtime: dict | None = None) -> VerifyResult:
     """Verify a parameter set: linear checks, the paper's scenarios, robustness.
 
     Parameters
@@ -215,11 +227,26 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
         Run the linear checks (default True).
     requirements : dict, optional
         Requirement values applied over the robot file's ``requirements`` section.
+    runtime : {"python", "c"}
+        "c": every scenario runs with the exported C runtime as the controller, beside the Python
+        reference; the result carries ``runtime_comparison`` (:mod:`fltune.verify.runtime_compare`).
+    precision : {"double", "float"}
+        ``fltune_real`` of the C runtime (``runtime="c"`` only).
+    quantise_encoder : bool, optional
+        Override the scenarios' encoder quantisation (None: as defined by the scenarios).
 
     Returns
     -------
     VerifyResult
     """
+    if runtime != "python" and _task_runtime is None:
+        from .runtime_compare import run_verify_c
+        return run_verify_c(params, scenarios=scenarios, monte_carlo=monte_carlo, jobs=jobs, seed=seed,
+                            report_dir=report_dir, progress=progress, time_scale=time_scale, linear=linear,
+                            requirements=requirements, runtime=runtime, precision=precision,
+                            quantise_encoder=quantise_encoder)
+    if _task_runtime is None and quantise_encoder is not None:
+        _task_runtime = {"quantise_encoder": bool(quantise_encoder)}
     from .linear_checks import linear_checks, payload_masses
     from .paper import paper_comparison
     from .requirements import resolve_requirements
@@ -269,17 +296,19 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
     for nm, spec in specs.items():
         if nm in names:
             for run in spec.runs:
-                tasks.append(SimTask(nm, run, spec, params, None, True, tip_band, band))
+                tasks.append(SimTask(nm, run, spec, params, None, True, tip_band, band, _task_runtime))
     perts: list[dict] = []
     if robust:
         rspec = S.robustness_motion_spec(robot, params, hold_s=2.0 * ts, settle_s=1.2 * ts)
         corners = corner_perturbations(robot)
         perts = corners + [sample_perturbation(robot, seed, i) for i in range(int(monte_carlo))]
         for pt in perts:
-            tasks.append(SimTask("robustness", rspec.runs[0], rspec, params, pt, False, tip_band, band))
+            tasks.append(SimTask("robustness", rspec.runs[0], rspec, params, pt, False, tip_band, band,
+                                 _task_runtime))
         for pt in corners:        # the requirements of collision and push, judged at every corner
             for nm in CORNER_SCENARIOS:
-                tasks.append(SimTask(nm, specs[nm].runs[0], specs[nm], params, pt, False, tip_band, band))
+                tasks.append(SimTask(nm, specs[nm].runs[0], specs[nm], params, pt, False, tip_band, band,
+                                     _task_runtime))
         specs = {k: v for k, v in specs.items() if k in names}
         specs["robustness"] = rspec
 
