@@ -119,6 +119,13 @@ void fltune_init(fltune_controller *c, const fltune_params *p)
     c->tfT = p->derivative_filter_time_constant_s + T;
     c->den = p->kp_nm_per_rad + p->ki_nm_per_rad_s * T + p->kd_nm_s_per_rad / c->tfT;
 #endif
+    /* reciprocals: the common path multiplies (a division is 14 cycles on a Cortex-M4F, 1 a multiply) */
+    c->kpiT = p->kp_nm_per_rad + p->ki_nm_per_rad_s * T;
+    c->inv_T = (fltune_real)1 / T;
+    c->inv_HT = (fltune_real)1 / c->HT;
+    c->inv_den = (fltune_real)1 / c->den;
+    c->inv_tfT = (fltune_real)1 / c->tfT;
+    c->ks_sign = p->strain_gain * p->strain_signal_sign;
     c->tab_inv_dx = FLTUNE_ZERO;
     c->tab_umax = (fltune_real)(p->deflection_table_len - 1);
     if (p->deflection_table_len > 1) {
@@ -162,6 +169,7 @@ void fltune_reset(fltune_controller *c, fltune_real theta)
     c->theta = theta;
     c->first = 1;
     c->fast_ok = 1;
+    c->hot_bound = (fltune_real)-1; /* the first step after a reset takes the general path */
     c->fault = fault;
     c->s_thp_prev = theta;
     c->s_w = FLTUNE_ZERO;
@@ -173,13 +181,13 @@ void fltune_reset(fltune_controller *c, fltune_real theta)
 /* theta_e(theta_d): linear interpolation of the design table, end values held outside it.
  * Uniform grid: index arithmetic. Otherwise: binary search for xs[i] <= x < xs[i+1] (bisect_right)
  * and Python's formula. */
-static fltune_real table_offset(const fltune_controller *c, fltune_real x)
+static FLTUNE_ALWAYS_INLINE fltune_real table_offset(const fltune_controller *c, fltune_real x, int hot)
 {
     const fltune_params *p = c->p;
     const fltune_real *xs = p->deflection_table_theta_rad;
     const fltune_real *ys = c->tab_y;
     int i;
-    if (p->deflection_table_uniform) {
+    if (hot || p->deflection_table_uniform) {
         /* uniform grid: u = (x - x_0)/step, interval floor(u), increments precomputed (fltune_init).
          * x <= x_0 exactly when u <= 0; the upper end is decided on u (continuous there). */
         const fltune_real u = (x - xs[0]) * c->tab_inv_dx;
@@ -278,10 +286,14 @@ static fltune_real step_pd_sat(fltune_controller *c, fltune_real theta_d, fltune
 }
 
 /* The (FL-)VB-PSMC sample. `now` holds the fault bits of the inputs (0 on the fast path, where the
- * compiler drops every fault branch after inlining). */
+ * compiler drops every fault branch after inlining). `hot` (a constant after inlining) is 1 on the
+ * hot path: the designed configuration (strain feedback on, uniform deflection table), not the first
+ * step after a reset; the tests those facts decide fold away there. `strain` is the raw reading minus
+ * its offset: the signal's sign is folded into the gain (ks_sign; the band-pass is linear and
+ * negation is exact). */
 static FLTUNE_ALWAYS_INLINE fltune_real step_psmc(fltune_controller *c, fltune_real theta_d,
                                                   fltune_real theta, fltune_real strain,
-                                                  unsigned now)
+                                                  unsigned now, int hot)
 {
     const fltune_params *p = c->p;
     const fltune_real T = c->T;
@@ -296,7 +308,7 @@ static FLTUNE_ALWAYS_INLINE fltune_real step_psmc(fltune_controller *c, fltune_r
     int i;
 
     /* 0a. strain feedback: filter first; the new filter state is committed with the step */
-    if (c->use_filter && !(now & FLTUNE_FAULT_STRAIN)) {
+    if ((hot || c->use_filter) && !(now & FLTUNE_FAULT_STRAIN)) {
         fltune_real x = strain;
         for (i = 0; i < FLTUNE_N_SOS; ++i) {
             const fltune_real *s = p->sos_cmsis[i]; /* {b0, b1, b2, -a1, -a2} */
@@ -307,7 +319,7 @@ static FLTUNE_ALWAYS_INLINE fltune_real step_psmc(fltune_controller *c, fltune_r
             c->z[i][1] = s[2] * x + s[4] * y;
             x = y;
         }
-        v_c = p->strain_gain * x;
+        v_c = c->ks_sign * x;
         filtered = 1;
         /* fast path: |strain| <= FLTUNE_FAST_BOUND, filter states sane (fast_ok), |K_s| <= 1e6 and a
          * stable filter cannot overflow, so the test folds away there */
@@ -322,8 +334,8 @@ static FLTUNE_ALWAYS_INLINE fltune_real step_psmc(fltune_controller *c, fltune_r
     if (now & FLTUNE_FAULT_REFERENCE) {
         thd = c->first ? c->theta_p : c->thd;
     } else {
-        if (p->deflection_mode == FLTUNE_DEFLECTION_TABLE) {
-            thd = theta_d + table_offset(c, theta_d);
+        if (hot || p->deflection_mode == FLTUNE_DEFLECTION_TABLE) {
+            thd = theta_d + table_offset(c, theta_d, hot);
         } else if (p->deflection_mode == FLTUNE_DEFLECTION_FIRST_ORDER) {
             thd = theta_d + c->defl_coef * FLTUNE_COS(theta_d);
         } else {
@@ -338,7 +350,7 @@ static FLTUNE_ALWAYS_INLINE fltune_real step_psmc(fltune_controller *c, fltune_r
     }
     thp = c->theta_p;
     e_prev = c->e;
-    if (c->first) {
+    if (!hot && c->first) {
         thd_prev = thd; /* no desired-velocity kick after a reset */
         if (p->proxy_start_reference) {
             thp = thd;
@@ -348,8 +360,8 @@ static FLTUNE_ALWAYS_INLINE fltune_real step_psmc(fltune_controller *c, fltune_r
         thd_prev = c->thd;
     }
     /* 1-2. proxy velocity on the velocity-bounded sliding manifold */
-    psi = thd - thp + p->time_constant_s * ((thd - thd_prev) / T + v_c);
-    w = psi / c->HT;
+    psi = thd - thp + p->time_constant_s * ((thd - thd_prev) * c->inv_T + v_c);
+    w = psi * c->inv_HT;
     if (w > V) {
         w = V;
     } else if (w < -V) {
@@ -360,14 +372,14 @@ static FLTUNE_ALWAYS_INLINE fltune_real step_psmc(fltune_controller *c, fltune_r
 #ifdef FLTUNE_DERIVATIVE_FILTER
     /* filtered derivative d_k = (T_f d_(k-1) + K_d (e_k - e_(k-1))) / (T_f + T), linear in e_k */
     tau_star = p->kp_nm_per_rad * e_star + p->ki_nm_per_rad_s * (a + T * e_star) +
-               (p->derivative_filter_time_constant_s * c->d + p->kd_nm_s_per_rad * (e_star - e_prev)) /
-                   c->tfT;
+               (p->derivative_filter_time_constant_s * c->d + p->kd_nm_s_per_rad * (e_star - e_prev)) *
+                   c->inv_tfT;
 #define FLTUNE_PULL_BACK(tv) ((tv) - p->ki_nm_per_rad_s * a - \
-    (p->derivative_filter_time_constant_s * c->d - p->kd_nm_s_per_rad * e_prev) / c->tfT) / c->den
+    (p->derivative_filter_time_constant_s * c->d - p->kd_nm_s_per_rad * e_prev) * c->inv_tfT) * c->inv_den
 #else
-    tau_star = p->kp_nm_per_rad * e_star + p->ki_nm_per_rad_s * (a + T * e_star) +
-               p->kd_nm_s_per_rad * (e_star - e_prev) / T;
-#define FLTUNE_PULL_BACK(tv) ((tv) - p->ki_nm_per_rad_s * a + c->kd_T * e_prev) / c->den
+    /* K_p e* + K_i (a + T e*) + (K_d/T)(e* - e(k-1)), grouped as (K_p + K_i T) e* + K_i a + ... */
+    tau_star = c->kpiT * e_star + p->ki_nm_per_rad_s * a + c->kd_T * (e_star - e_prev);
+#define FLTUNE_PULL_BACK(tv) ((tv) - p->ki_nm_per_rad_s * a + c->kd_T * e_prev) * c->inv_den
 #endif
     /* 5-6. torque limit F; on saturation pull the proxy back so the coupling torque is +-F */
     if (tau_star > F) {
@@ -387,8 +399,11 @@ static FLTUNE_ALWAYS_INLINE fltune_real step_psmc(fltune_controller *c, fltune_r
     {
         /* Python tests a_new + thp_new + tau_u + psi + tau_star; tau_u = tau_vb + tau_gc with
          * |tau_gc| <= |c_g| finite, so testing tau_vb decides the same except within |c_g| of the
-         * overflow threshold, and lets the libm call below come last */
-        const fltune_real sum = a_new + thp_new + tau_vb + psi + tau_star;
+         * overflow threshold, and lets the libm call below come last. On the hot path |theta| <=
+         * 1e6 makes thp_new = theta + e finite exactly when e is (an ulp of a float near its maximum
+         * is 2e31), and e is finite when a_new = a + T e and tau_star are (tau_star is not finite when
+         * e* is not); tau_vb = tau_star or +-F: those two terms decide nothing there. */
+        const fltune_real sum = hot ? a_new + psi + tau_star : a_new + thp_new + tau_vb + psi + tau_star;
         if (!(sum - sum == FLTUNE_ZERO)) { /* the new state would not be finite */
             if (filtered) {
                 restore_filter(c, zo);
@@ -398,14 +413,16 @@ static FLTUNE_ALWAYS_INLINE fltune_real step_psmc(fltune_controller *c, fltune_r
     }
     /* commit (the filter state is already updated) */
 #ifdef FLTUNE_DERIVATIVE_FILTER
-    c->d = (p->derivative_filter_time_constant_s * c->d + p->kd_nm_s_per_rad * (e - e_prev)) / c->tfT;
+    c->d = (p->derivative_filter_time_constant_s * c->d + p->kd_nm_s_per_rad * (e - e_prev)) * c->inv_tfT;
 #endif
     c->theta_p = thp_new;
     c->e = e;
     c->a = a_new;
     c->thd = thd;
     c->theta = theta;
-    c->first = 0;
+    if (!hot) {
+        c->first = 0;
+    }
     now &= ~FLTUNE_FAULT_SLOW;
     if (now != 0u) {
         c->fault |= now;
@@ -438,7 +455,7 @@ static fltune_real step_faulted(fltune_controller *c, fltune_real theta_d, fltun
         return step_pd_sat(c, theta_d, theta, FLTUNE_COS(theta), now);
     }
     {
-        const fltune_real tau = step_psmc(c, theta_d, theta, strain, now | FLTUNE_FAULT_SLOW);
+        const fltune_real tau = step_psmc(c, theta_d, theta, strain, now | FLTUNE_FAULT_SLOW, 0);
         int i, ok = 1;
         for (i = 0; i < FLTUNE_N_SOS; ++i) {
             ok &= FLTUNE_ABS(c->z[i][0]) <= FLTUNE_FAST_BOUND && FLTUNE_ABS(c->z[i][1]) <= FLTUNE_FAST_BOUND;
@@ -448,22 +465,52 @@ static fltune_real step_faulted(fltune_controller *c, fltune_real theta_d, fltun
     }
 }
 
+/* May the next sample take the hot path? The designed configuration ((FL-)VB-PSMC law, strain
+ * feedback on, uniform deflection table), after the first step, with sane filter states. */
+static void update_hot(fltune_controller *c)
+{
+    const fltune_params *p = c->p;
+    const int hot = c->fast_ok && !c->first && p->law == FLTUNE_LAW_PSMC && c->use_filter &&
+                    p->deflection_mode == FLTUNE_DEFLECTION_TABLE && p->deflection_table_uniform &&
+                    p->deflection_table_len > 1;
+    c->hot_bound = hot ? FLTUNE_FAST_BOUND : (fltune_real)-1;
+}
+
+/* Every sample that is not hot: the first after a reset, other configurations (pd-sat, no strain
+ * feedback, first-order or non-uniform deflection maps), and non-finite or huge inputs. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static fltune_real step_general(fltune_controller *c, fltune_real theta_d, fltune_real theta,
+                                fltune_real strain)
+{
+    fltune_real tau;
+    /* fast: every input finite and of sane size (a NaN or inf makes the sum NaN/inf, which fails the
+     * comparison), filter states sane */
+    if (!(FLTUNE_ABS(theta_d) + FLTUNE_ABS(theta) + FLTUNE_ABS(strain) <= FLTUNE_FAST_BOUND &&
+          c->fast_ok)) {
+        tau = step_faulted(c, theta_d, theta, strain);
+    } else if (c->p->law == FLTUNE_LAW_PD_SAT) {
+        tau = step_pd_sat(c, theta_d, theta, FLTUNE_COS(theta), 0u);
+    } else {
+        tau = step_psmc(c, theta_d, theta, strain, 0u, 0);
+    }
+    update_hot(c);
+    return tau;
+}
+
 fltune_real fltune_step(fltune_controller *c, fltune_real theta_d, fltune_real theta,
                         fltune_real raw)
 {
-    /* the raw reading in the signal's unit: offset removed, sign applied (1 * (x - 0) == x exactly,
-     * so the default unit strain runs on the reading itself) */
-    const fltune_real strain = c->p->strain_signal_sign * (raw - c->p->strain_signal_offset);
-    /* fast path: every input finite and of sane size (a NaN or inf makes the sum NaN/inf, which
-     * fails the comparison), filter states sane */
-    if (!(FLTUNE_ABS(theta_d) + FLTUNE_ABS(theta) + FLTUNE_ABS(strain) <= FLTUNE_FAST_BOUND &&
-          c->fast_ok)) {
-        return step_faulted(c, theta_d, theta, strain);
+    /* the raw reading in the signal's unit, offset removed (the sign is in ks_sign; x - 0 == x
+     * exactly, so the default unit strain runs on the reading itself) */
+    const fltune_real strain = raw - c->p->strain_signal_offset;
+    /* hot path: inputs finite and below FLTUNE_FAST_BOUND, and hot_bound says the configuration
+     * and the state allow it (hot_bound = -1 sends everything to the general path) */
+    if (FLTUNE_ABS(theta_d) + FLTUNE_ABS(theta) + FLTUNE_ABS(strain) <= c->hot_bound) {
+        return step_psmc(c, theta_d, theta, strain, 0u, 1);
     }
-    if (c->p->law == FLTUNE_LAW_PD_SAT) {
-        return step_pd_sat(c, theta_d, theta, FLTUNE_COS(theta), 0u);
-    }
-    return step_psmc(c, theta_d, theta, strain, 0u);
+    return step_general(c, theta_d, theta, strain);
 }
 
 #define FLTUNE_IS_PD(c) ((c)->p->law == FLTUNE_LAW_PD_SAT)

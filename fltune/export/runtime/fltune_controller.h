@@ -54,6 +54,14 @@ typedef struct fltune_controller {
     fltune_real kd_T;       /* K_d/T, N m/rad */
     fltune_real den;        /* K_p + K_i T + K_d/T (filtered derivative: K_d/(T_f + T)), N m/rad */
     fltune_real tfT;        /* T_f + T, s (FLTUNE_DERIVATIVE_FILTER only) */
+    fltune_real kpiT;       /* K_p + K_i T, N m/rad */
+    fltune_real inv_T;      /* 1/T, 1/s: reciprocals so that the common path does not divide */
+    fltune_real inv_HT;     /* 1/(H + T), 1/s */
+    fltune_real inv_den;    /* 1/den, rad/(N m) */
+    fltune_real inv_tfT;    /* 1/(T_f + T), 1/s (FLTUNE_DERIVATIVE_FILTER only) */
+    fltune_real ks_sign;    /* K_s * strain_signal_sign: the sign folded into the gain (BP is linear) */
+    fltune_real hot_bound;  /* FLTUNE_FAST_BOUND when the next sample may take the hot path (designed
+                               configuration, not the first step, filter states sane), else -1 */
     fltune_real d;          /* filtered derivative term d(k-1), N m (FLTUNE_DERIVATIVE_FILTER only) */
     fltune_real tab_inv_dx; /* deflection table: 1/step, 1/rad (uniform tables) */
     fltune_real tab_umax;   /* deflection table: n - 1 */
