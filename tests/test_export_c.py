@@ -5,8 +5,9 @@ Reference: fltune.control (E3's Python controllers, an independent implementatio
 Tolerances:
 - double: every output within 1e-9 relative of Python; values below 0.1 % of the column's full scale
   FS (max |value| over the run) are judged against 1e-3 FS, i.e. an absolute floor of 1e-12 FS.
-  Observed: bit-identical except where the uniform deflection table's precomputed increments round
-  theta~_d differently by 1 ulp (then |d tau| ~ (K_p + K_d/T) * 2e-16 ~ 3e-13 N m).
+  Observed: a few ulp, from the constants fltune_init precomputes (reciprocals of T, H + T and the
+  saturation denominator, K_p + K_i T, the uniform table's increments) in place of the reference's
+  divisions (|d tau| ~ (K_p + K_d/T) * 2e-16 ~ 3e-13 N m per ulp of the angle).
 - float (fltune_real = float, inputs rounded to binary32): over 60 s at 1 kHz,
   |tau_C - tau_py| <= 16 (K_p + K_i T + K_d/T) eps32 max(1, max|theta|) N m: the input/state rounding
   (eps32 = 2^-24) amplified by the PID's high-frequency gain; proxy angle within 1/8 encoder count

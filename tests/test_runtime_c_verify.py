@@ -20,8 +20,8 @@ from click.testing import CliRunner
 
 from test_export_fixtures import fixture_params
 
-pytestmark = pytest.mark.skipif(shutil.which("cc") is None and shutil.which("gcc") is None,
-                                reason="no C compiler")
+needs_cc = pytest.mark.skipif(shutil.which("cc") is None and shutil.which("gcc") is None,
+                              reason="no C compiler")
 KW = dict(scenarios=["free_motion", "collision"], time_scale=0.1, linear=False)
 
 
@@ -63,6 +63,7 @@ def _assert_leaves_close(a, b, rtol):
         assert abs(x - y) <= rtol * max(abs(x), abs(y)) or x == y, (k, x, y)
 
 
+@needs_cc
 def test_c_runtime_controller_equals_python_step_by_step():
     """Signals of every step, including non-finite inputs (fault paths), match the Python reference."""
     from fltune.control import make_controller
@@ -98,6 +99,7 @@ def test_c_runtime_controller_equals_python_step_by_step():
         c.reset(math.nan)
 
 
+@needs_cc
 def test_double_without_quantisation_equals_python_verify(paper_params):
     from fltune.verify import run_verify
     py = run_verify(paper_params, quantise_encoder=False, **KW)
@@ -115,6 +117,7 @@ def test_double_without_quantisation_equals_python_verify(paper_params):
     assert block["n_compared"] >= len(dict(_leaves(c.scenarios))) + len(c.checks)
 
 
+@needs_cc
 def test_quantised_run_lists_differences_and_keeps_the_verdict(paper_params, tmp_path):
     from fltune.verify import run_verify
     py = run_verify(paper_params, **KW)
@@ -132,6 +135,7 @@ def test_quantised_run_lists_differences_and_keeps_the_verdict(paper_params, tmp
     assert "runtime comparison" in (tmp_path / "rep" / "report.html").read_text().lower()
 
 
+@needs_cc
 def test_float_runtime_lists_its_differences(paper_params):
     from fltune.verify import run_verify
     c = run_verify(paper_params, runtime="c", precision="float", quantise_encoder=False, **KW)
@@ -158,3 +162,31 @@ def test_no_compiler_is_exit_2_with_one_line(tmp_path, monkeypatch):
     assert find_c_compiler() is None
     monkeypatch.setenv("CC", "/nonexistent/cc")
     assert find_c_compiler() is None
+
+
+def test_tune_without_compiler_is_exit_2_before_anything_is_written(tmp_path, monkeypatch):
+    from fltune.cli.main import main as cli
+    monkeypatch.setenv("CC", "")
+    out = tmp_path / "run"
+    res = CliRunner().invoke(cli, ["tune", "--runtime", "c", "--out", str(out)])
+    assert res.exit_code == 2, res.output
+    assert "C compiler" in res.output and "Traceback" not in res.output
+    assert not (out / "params.yaml").exists() and not (out / "model.yaml").exists()
+
+
+@needs_cc
+def test_comparison_fails_a_runtime_that_differs(paper_params, monkeypatch):
+    """The comparison can fail: a C runtime built with K_p 5 % off shows up in every scenario."""
+    import fltune.export.c_controller as cc
+    from fltune.verify import run_verify
+    real = cc.c_runtime_controller
+
+    def sabotaged(params, name, controller_params=None, precision="double"):
+        return real(params, name, controller_params.replace(kp=1.05 * controller_params.kp), precision)
+    monkeypatch.setattr(cc, "c_runtime_controller", sabotaged)
+    c = run_verify(paper_params, runtime="c", quantise_encoder=False, **KW)
+    block = c.runtime_comparison
+    assert block["max_relative_difference"] > 1e-4
+    paths = {m["metric"].split(".")[0] for m in block["metrics"] if m["rel_diff"] > 1e-6}
+    assert {"free_motion", "collision"} <= paths
+    assert any("differ from Python" in w or "differs" in w for w in c.warnings)

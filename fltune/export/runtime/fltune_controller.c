@@ -1,10 +1,11 @@
 /*
  * fltune_controller.c -- fltune C reference runtime (see fltune_controller.h).
  *
- * Mirrors the Python reference fltune.control (VBPSMC, PDSat) expression by expression, in the
- * same evaluation order and grouping, so that the double build reproduces it to rounding: bit for
- * bit on the same libm, except the uniform deflection table, interpolated with increments
- * precomputed in fltune_init (1 ulp on theta~_d). `fltune export --test-vectors` checks it.
+ * Mirrors the Python reference fltune.control (VBPSMC, PDSat) expression by expression, so that the
+ * double build reproduces it to rounding (a few ulp): the constant combinations precomputed in
+ * fltune_init (reciprocals 1/T, 1/(H+T), 1/den, K_p + K_i T, K_d/T, the uniform table's increments)
+ * replace the reference's divisions and groupings. `fltune export --test-vectors` checks it (1e-9
+ * relative), and `fltune verify --runtime c` runs it in every scenario.
  * One sample (backward Euler, massless proxy, T sample period, F torque limit, V velocity bound,
  * H time constant):
  *
@@ -22,12 +23,17 @@
  * The set-valued sgn of the sliding mode is solved exactly by the clamp of step 5 (Kikuuwe et al.,
  * IEEE T-RO 2010): no boundary layer, no chattering.
  *
- * Lean step (~200 instructions in float on x86-64 -O2 including cosf, see
- * tests/benchmarks/bench_export_c.py): constant combinations precomputed in fltune_init; the libm
- * call comes last so that little is live across it; inputs that are finite and below
- * FLTUNE_FAST_BOUND take a fast path without the overflow tests that cannot fire there (the
- * parameter ranges that guarantee this are validated by `fltune export`); anything else takes the
- * slow path with every test of the Python reference. Both give the same numbers.
+ * Lean step (~150 instructions in float on x86-64 -O2 including cosf on the designed configuration,
+ * see tests/benchmarks/bench_export_c.py): constant combinations precomputed in fltune_init, no
+ * division; the libm call comes last so that little is live across it. Three paths give the same
+ * numbers: the hot path (the designed configuration -- psmc law, strain feedback, uniform deflection
+ * table -- after the first step, inputs finite and below FLTUNE_FAST_BOUND: one comparison against
+ * hot_bound decides it, and the tests that cannot fire there fold away; the parameter ranges that
+ * guarantee this are validated by `fltune export`), the general path (the first step after a reset,
+ * other laws and maps) and the slow path (non-finite or huge inputs: every test of the Python
+ * reference). Gravity compensation is not tabulated: it uses the measured theta(k) (discrete
+ * controller notes, step 8) while the deflection table is indexed by theta_d(k), so folding cos(theta)
+ * into that table would change the law.
  */
 #include "fltune_controller.h"
 
@@ -142,6 +148,9 @@ void fltune_init(fltune_controller *c, const fltune_params *p)
     c->defl_coef = p->deflection_coefficient_rad;
     table_prepare(c);
     c->use_filter = p->strain_gain != FLTUNE_ZERO;
+    c->hot_config = p->law == FLTUNE_LAW_PSMC && c->use_filter &&
+                    p->deflection_mode == FLTUNE_DEFLECTION_TABLE && p->deflection_table_uniform &&
+                    p->deflection_table_len > 1;
     c->fault_count = 0u;
     c->fault = 0u;
     fltune_reset(c, FLTUNE_ZERO);
@@ -469,11 +478,7 @@ static fltune_real step_faulted(fltune_controller *c, fltune_real theta_d, fltun
  * feedback on, uniform deflection table), after the first step, with sane filter states. */
 static void update_hot(fltune_controller *c)
 {
-    const fltune_params *p = c->p;
-    const int hot = c->fast_ok && !c->first && p->law == FLTUNE_LAW_PSMC && c->use_filter &&
-                    p->deflection_mode == FLTUNE_DEFLECTION_TABLE && p->deflection_table_uniform &&
-                    p->deflection_table_len > 1;
-    c->hot_bound = hot ? FLTUNE_FAST_BOUND : (fltune_real)-1;
+    c->hot_bound = c->hot_config && c->fast_ok && !c->first ? FLTUNE_FAST_BOUND : (fltune_real)-1;
 }
 
 /* Every sample that is not hot: the first after a reset, other configurations (pd-sat, no strain

@@ -79,6 +79,7 @@ typedef struct fltune_controller {
     int first;              /* 1 until the first committed step after a reset */
     int fast_ok;            /* filter states small: the fast path may skip the overflow tests */
     int use_filter;         /* K_s != 0 */
+    int hot_config;         /* the designed configuration: psmc law, K_s != 0, uniform table */
     unsigned fault;         /* latched FLTUNE_FAULT_* bits */
     unsigned long fault_count; /* faulted samples since fltune_init */
     /* signals of the last step (accessors below; derived ones are computed there) */
