@@ -59,6 +59,7 @@ class VerifyResult:
     series: dict = field(default_factory=dict)       # (scenario, key) -> {name: array}; not serialised
     params_meta: dict = field(default_factory=dict)
     report_files: list = field(default_factory=list)
+    params: dict | None = field(default=None, repr=False, compare=False)  # the judged set (report); not serialised
 
     @property
     def verdict(self) -> str:
@@ -348,6 +349,7 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
     params_meta = {"params_input_hash": params.get("input_hash"), "name": params.get("name")}
     result = VerifyResult(all_passed(checks), checks, scen_out, lin_info, comparison, req, definitions,
                           settings, warnings, series, params_meta)
+    result.params = params
     if report_dir is not None:
         from .report import write_report
         result.report_files = write_report(result, report_dir)
