@@ -178,12 +178,13 @@ def test_limits_drawn_equal_the_check_limits_in_the_json(figures, judged):
                 drawn += 1
                 scale = next((s for k, s in _SCALES.items() if name.endswith(k)), 1.0)
                 y = np.asarray(ln.get_ydata(), dtype=float)
-                if name.endswith("recovery_overshoot_rad"):
+                if list(ln.get_xdata()) != [0, 1]:     # not an axhline: the recovery band (below)
                     continue
                 np.testing.assert_allclose(np.abs(y), limits[name] * scale, rtol=1e-12, err_msg=name)
                 assert ln.get_color() == LIMIT_COLOR
             # the recovery band: two lines, final angle +- the limit
-            bands = [ln for ln in ax.get_lines() if str(ln.get_gid()).endswith("recovery_overshoot_rad")]
+            bands = [ln for ln in ax.get_lines() if str(ln.get_gid()).endswith("recovery_overshoot_rad")
+                     and list(ln.get_xdata()) != [0, 1]]
             if bands:
                 name = bands[0].get_gid()[len("limit:"):]
                 hi, lo = (float(np.asarray(b.get_ydata())[0]) for b in bands)

@@ -513,6 +513,50 @@ def _robustness(result, chk) -> list[ReportFigure]:
                          "drives a failure.", names)]
 
 
+#: corner scenario check -> (scenario, metric, axis label, scale)
+_CORNER_CHECKS = (("robustness.collision.max_free_joint_velocity_rad_s", "collision", "max_free_joint_velocity_rad_s",
+                   "collision: speed outside contact (rad/s)", 1.0),
+                  ("robustness.collision.recovery_overshoot_rad", "collision", "recovery_overshoot_rad",
+                   "collision: recovery overshoot (deg)", _DEG),
+                  ("robustness.human_push.max_recovery_velocity_rad_s", "human_push", "max_recovery_velocity_rad_s",
+                   "push: recovery speed (rad/s)", 1.0),
+                  ("robustness.human_push.recovery_overshoot_rad", "human_push", "recovery_overshoot_rad",
+                   "push: recovery overshoot (deg)", _DEG),
+                  ("robustness.human_push.residual_vibration_strain", "human_push", "residual_vibration_strain",
+                   "push: residual vibration (µε)", 1e6))
+
+
+def _corners(result, chk) -> list[ReportFigure]:
+    from fltune.plotting import DESIGNED_COLOR
+    corners = (result.scenarios.get("robustness") or {}).get("corners") or {}
+    rows = [(c, chk[c[0]]) for c in _CORNER_CHECKS if c[1] in corners and c[0] in chk]
+    if not rows:
+        return []
+    plt = _plt()
+    fig, axes = plt.subplots(len(rows), 1, figsize=(9, 1.9 * len(rows) + 1.6), sharex=True, squeeze=False)
+    axes = list(axes[:, 0])
+    names = None
+    for ax, ((cname, scen, mk, lab, sc), c) in zip(axes, rows):
+        runs = corners[scen]["runs"]
+        names = [r["perturbation"].get("corner") or str(r["perturbation"].get("index")) for r in runs]
+        y = [float(r["metrics"].get(mk, math.nan)) * sc for r in runs]
+        ax.plot(range(len(y)), y, "s", ms=5, color=DESIGNED_COLOR, zorder=10)
+        ln = ax.axhline(c.limit * sc, color=LIMIT_COLOR, ls="--", lw=1.0, zorder=5, label="check limit")
+        ln.set_gid(f"limit:{c.name}")
+        ax.set_ylabel(lab, fontsize=8)
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=7, loc="best")
+    axes[-1].set_xticks(range(len(names)), [n.replace("_", " ") for n in names], rotation=30, ha="right",
+                        fontsize=7)
+    axes[-1].set_xlabel("robustness corner (one uncertain parameter at an end of its range)")
+    fig.suptitle("Robustness corners: collision and human push, FL-VB-PSMC", fontsize=10)
+    fig.tight_layout()
+    return [ReportFigure("robustness_corners.png", fig, "Robustness corners: collision and human push",
+                         "The collision and the push requirements at every corner of the uncertainty: each square "
+                         "must lie below its red line; the corner that crosses it names the parameter and the end "
+                         "that break the requirement.", [r[1].name for r in rows])]
+
+
 def verify_figures(result, params: dict | None = None) -> list[ReportFigure]:
     """Every verify figure the result supports, in report order (free motion, collision, human push,
     robustness). ``params``: the judged set (torque limits, actuator); optional."""
@@ -520,4 +564,4 @@ def verify_figures(result, params: dict | None = None) -> list[ReportFigure]:
     chk = _checks(result)
     with matplotlib.rc_context({"figure.max_open_warning": 0}):   # ~25 figures, closed by the caller
         return (_free_motion(result, params, chk) + _collision(result, params, chk)
-                + _human_push(result, params, chk) + _robustness(result, chk))
+                + _human_push(result, params, chk) + _robustness(result, chk) + _corners(result, chk))
