@@ -376,3 +376,18 @@ def test_every_image_loads_in_chromium(report, tmp_path):
     m = re.search(r"<title>IMAGES (\d+) BROKEN (\d+)</title>", r.stdout)
     assert m, r.stderr[-300:]
     assert int(m.group(1)) == len(re.findall(r"<img\b", html)) and int(m.group(2)) == 0
+
+
+def test_design_plots_left_out_with_the_reason_when_the_loops_cannot_be_rebuilt(judged):
+    from fltune.verify.report import render_html, report_figures
+    params, full = judged
+    result = copy.copy(full)                  # free motion only: fewer figures to draw
+    result.series = {k: v for k, v in full.series.items() if k[0] == "free_motion"}
+    result.scenarios = {"free_motion": full.scenarios["free_motion"]}
+    broken = copy.deepcopy(params)
+    broken["vbpsmc"]["kd"] = -50.0            # the joint loop is unstable: design's modes step refuses it
+    figs, note = report_figures(result, broken)
+    assert not any(f["name"].startswith("design_") for f in figs) and "left out" in note
+    assert any(f["name"] == "free_motion_tip.png" for f in figs)     # the verify figures are still there
+    html = render_html(result, figs, params=broken, design_note=note)
+    assert "left out" in html

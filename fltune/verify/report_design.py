@@ -78,11 +78,19 @@ def design_pngs(params: dict | None, design_result=None, dpi: float = 90) -> tup
     from fltune.design_plots import design_plot_pngs
     from fltune.errors import FltuneError
 
+    # a set verify can judge may still be one the design loops cannot be rebuilt from (a hand-edited,
+    # unstable or non-finite set): the report then says why its design plots are missing
+    expected = (KeyError, TypeError, ValueError, IndexError, ArithmeticError, RuntimeError, FltuneError,
+                np.linalg.LinAlgError)
     if design_result is None:
         if not params:
-            return {}, "no parameter set given to the report: design plots left out"
+            return {}, "No parameter set was given to the report: the design plots are left out."
         try:
             design_result = design_view(params)
-        except (KeyError, TypeError, ValueError, FltuneError, np.linalg.LinAlgError) as exc:
-            return {}, f"design plots left out: the parameter set lacks what they need ({type(exc).__name__}: {exc})"
-    return design_plot_pngs(design_result, dpi=dpi), ""
+        except expected as exc:
+            return {}, (f"The design plots are left out: the design loops cannot be rebuilt from this parameter "
+                        f"set ({type(exc).__name__}: {str(exc).splitlines()[0][:200] if str(exc) else ''}).")
+    try:
+        return design_plot_pngs(design_result, dpi=dpi), ""
+    except expected as exc:
+        return {}, f"The design plots are left out: {type(exc).__name__}: {str(exc).splitlines()[0][:200] if str(exc) else ''}."
