@@ -62,6 +62,7 @@ class VerifyResult:
     params_meta: dict = field(default_factory=dict)
     report_files: list = field(default_factory=list)
     runtime_comparison: dict | None = None           # --runtime c: C run against the Python reference
+    params: dict | None = field(default=None, repr=False, compare=False)  # the judged set (report); not serialised
 
     @property
     def verdict(self) -> str:
@@ -377,6 +378,7 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
     params_meta = {"params_input_hash": params.get("input_hash"), "name": params.get("name")}
     result = VerifyResult(all_passed(checks), checks, scen_out, lin_info, comparison, req, definitions,
                           settings, warnings, series, params_meta)
+    result.params = params
     if report_dir is not None:
         from .report import write_report
         result.report_files = write_report(result, report_dir)
