@@ -181,6 +181,7 @@ class Robot:
     # file it was loaded from (for messages); not part of the description, so not compared
     source: str | None = field(default=None, compare=False)
     description: str | None = None    # free text (added field)
+    uncertainty: tuple | None = None  # fltune.uncertainty entries; None: the defaults (issue 12)
 
     def with_payload_mass(self, mass_kg: float) -> "Robot":
         """Copy with another payload mass (for payload-range sweeps)."""
@@ -390,7 +391,7 @@ _Q_FIELDS: dict[str, _Q] = {
 #: Keys of every mapping of the robot file ("" is the top level). Order = to_dict/docs order.
 SCHEMA: dict[str, tuple[str, ...]] = {
     "": ("name", "description", "link", "payload", "joint", "strain_gauge", "gravity", "boundary",
-         "controller", "requirements"),
+         "controller", "requirements", "uncertainty"),
     "link": ("length", "material", "youngs_modulus", "density", "section", "damping_ratio"),
     "link.section": ("shape", "width", "thickness", "outer_diameter", "wall_thickness", "area",
                      "second_moment", "outer_fiber"),
@@ -1008,9 +1009,14 @@ def robot_from_dict(data: dict[str, Any], source: str = "<dict>") -> Robot:
         if not isinstance(d["requirements"], dict):
             raise ctx.fail("requirements", f"must be a mapping, got {_fmt(d['requirements'])}")
         req = _plain_copy(ctx, d["requirements"], "requirements")
-    return Robot(link=link, payload=payload, joint=joint, strain_gauge=gauge,
-                 controller=controller, gravity_m_s2=gravity, boundary=boundary,
-                 requirements=req, name=name, source=source, description=desc)
+    robot = Robot(link=link, payload=payload, joint=joint, strain_gauge=gauge,
+                  controller=controller, gravity_m_s2=gravity, boundary=boundary,
+                  requirements=req, name=name, source=source, description=desc)
+    if _opt(d, "uncertainty") is not None:      # issue 12: fltune.uncertainty
+        import dataclasses
+        from fltune.uncertainty import read_uncertainty
+        robot = dataclasses.replace(robot, uncertainty=read_uncertainty(d["uncertainty"], robot, ctx.fail))
+    return robot
 
 
 def load_robot(path) -> Robot:
@@ -1102,4 +1108,7 @@ def _robot_to_dict(r: Robot) -> dict[str, Any]:
     out.update({"link": link, "payload": payload, "joint": joint, "strain_gauge": gauge,
                 "gravity": float(r.gravity_m_s2), "boundary": r.boundary, "controller": ctrl,
                 "requirements": copy.deepcopy(dict(r.requirements))})
+    if getattr(r, "uncertainty", None) is not None:   # only when given: model input hashes stay
+        from fltune.uncertainty import uncertainty_to_dict
+        out["uncertainty"] = uncertainty_to_dict(r.uncertainty)
     return out

@@ -31,70 +31,84 @@ def _robot():
 
 
 def test_corners_are_each_quantity_at_each_end_one_at_a_time():
-    from fltune.verify.robustness import UNCERTAIN, corner_perturbations
+    from fltune.verify.robustness import corner_perturbations, uncertain_quantities
     robot = _robot()
     corners = corner_perturbations(robot)
     nom = corners[0]
     assert nom["corner"] == "nominal"
-    keys = [q.key for q in UNCERTAIN]
-    assert keys == ["payload_mass_kg", "youngs_factor", "damping_factor", "friction_factor"]
+    keys = [q.key for q in uncertain_quantities(robot)]
+    # the defaults (no uncertainty section in the test set's robot): every quantity the issue names
+    assert keys == ["joint.rotor_inertia", "payload.mass", "link.youngs_modulus", "link.damping_ratio",
+                    "joint.viscous_friction", "joint.coulomb_friction", "joint.static_friction",
+                    "controller.delay_samples", "strain_gauge.gauge_factor"]
     assert len(corners) == 1 + 2 * len(keys)          # paper recipe: 0.02 kg inside [0, 0.05] kg
-    ends = {"payload_mass_kg": (0.0, 0.05), "youngs_factor": (0.95, 1.05), "damping_factor": (0.5, 2.0),
-            "friction_factor": (0.5, 1.5)}
+    J, E, z = robot.joint.rotor_inertia_kg_m2, robot.link.youngs_modulus_pa, robot.link.damping_ratio[0]
+    ends = {"joint.rotor_inertia": (0.7 * J, 1.3 * J), "payload.mass": (0.0, 0.05),
+            "link.youngs_modulus": (0.95 * E, 1.05 * E), "link.damping_ratio": (0.5 * z, 2.0 * z),
+            "joint.viscous_friction": (0.025, 0.075), "joint.coulomb_friction": (0.05, 0.15),
+            "joint.static_friction": (0.075, 0.225), "controller.delay_samples": (0, 2),
+            "strain_gauge.gauge_factor": (1.9, 2.1)}
     seen = set()
     for c in corners[1:]:
         moved = [k for k in keys if c[k] != nom[k]]
         assert len(moved) == 1                          # one at a time, not the 2^n vertices
         k = moved[0]
-        assert c[k] in ends[k] and c["corner"] == f"{k}={'min' if c[k] == ends[k][0] else 'max'}"
-        assert c["delay_samples"] == 1
-        seen.add((k, c[k]))
-    assert seen == {(k, v) for k, e in ends.items() for v in e}
-    # the perturbation contract keys stay
+        end = "min" if c[k] == pytest.approx(ends[k][0]) else "max"
+        assert c[k] == pytest.approx(ends[k][0 if end == "min" else 1]) and c["corner"] == f"{k}={end}"
+        assert c["delay_samples"] == (int(c[k]) if k == "controller.delay_samples" else 1)
+        seen.add((k, end))
+    assert seen == {(k, e) for k in ends for e in ("min", "max")}
+    # today's perturbation keys stay beside the path keys, consistent with them
     assert set(nom) >= {"kind", "index", "payload_mass_kg", "youngs_factor", "damping_factor",
                         "friction_factor", "delay_samples"}
+    emax = [c for c in corners if c["corner"] == "link.youngs_modulus=max"][0]
+    assert emax["youngs_factor"] == pytest.approx(1.05) and emax["payload_mass_kg"] == nom["payload.mass"]
 
 
-def test_a_new_uncertain_quantity_is_one_table_entry(monkeypatch):
+def test_a_new_uncertain_quantity_is_one_entry_of_the_uncertainty_section():
+    from fltune.robot import robot_from_dict
+    from fltune.uncertainty import default_uncertainty, uncertainty_to_dict
     from fltune.verify import robustness as R
-    extra = R.Uncertain("hub_inertia_factor", "hub inertia factor", lambda r: 1.0, lambda r: (0.8, 1.2),
-                        "uniform", lambda r, f: dataclasses.replace(
-                            r, joint=dataclasses.replace(r.joint, hub_inertia_kg_m2=r.joint.hub_inertia_kg_m2 * f)))
     robot = _robot()
     n0 = len(R.corner_perturbations(robot))
-    monkeypatch.setattr(R, "UNCERTAIN", R.UNCERTAIN + (extra,))
-    corners = R.corner_perturbations(robot)
-    assert len(corners) == n0 + 2
-    hi = [c for c in corners if c["corner"] == "hub_inertia_factor=max"][0]
-    assert R.perturbed_robot(robot, hi).joint.hub_inertia_kg_m2 == pytest.approx(1.2 * robot.joint.hub_inertia_kg_m2)
-    assert 0.8 <= R.sample_perturbation(robot, 0, 1)["hub_inertia_factor"] <= 1.2
+    d = robot.to_dict()
+    d["uncertainty"] = {**uncertainty_to_dict(default_uncertainty(robot)),
+                        "payload.inertia": {"range": [0.0, 2e-4]}}
+    robot2 = robot_from_dict(d)
+    corners = R.corner_perturbations(robot2)
+    assert len(corners) == n0 + 2                      # nominal 1e-7 kg m^2: both ends off nominal
+    hi = [c for c in corners if c["corner"] == "payload.inertia=max"][0]
+    assert R.perturbed_robot(robot2, hi).payload.inertia_kg_m2 == pytest.approx(2e-4)
+    assert 0.0 <= R.sample_perturbation(robot2, 0, 1)["payload.inertia"] <= 2e-4
 
 
-def test_robust_tip_error_is_on_by_default_and_fails_at_the_heavy_payload(robust_default):
-    """Paper recipe: the worst payload corner misses the 2 mm requirement (5.6 mm at full length)."""
+def test_robust_tip_error_with_the_payload_told_and_without(robust_default):
+    """Paper recipe with its payload schedule: told each corner's payload (set_payload), the tip error
+    stays far below the static deflection change; told the nominal payload instead, it is at least that
+    change (the 5.6 mm of issue 13 at full length), and the nominal-payload figure misses 2 mm."""
     from fltune.model import build_model
     c = {x.name: x for x in robust_default.checks}
     tip = c["robustness.tip_error_max_m"]
-    assert tip.passed is False and tip.limit == pytest.approx(0.002)
+    assert tip.limit == pytest.approx(0.002)
     assert robust_default.requirements.sources["robust_tip_error_m"] == "derived"
-    worst = robust_default.scenarios["robustness"]["worst"]["tip_error_max_m"]
-    assert worst["sample"]["corner"] in ("payload_mass_kg=min", "payload_mass_kg=max")
-    assert worst["value"] == pytest.approx(tip.value)
+    worst = robust_default.scenarios["robustness"]["worst"]
+    assert worst["tip_error_max_m"]["value"] == pytest.approx(tip.value)
     # statics: the deflection the nominal-payload feed-forward leaves uncompensated at each payload end
     robot = _robot()
     w_nom = abs(build_model(robot).gravity.tip_deflection_m)
     holds = [s["to_rad"] for s in robust_default.definitions["robustness"]["steps"]]
-    by_corner = {s["perturbation"]["corner"]: s["metrics"]["tip_error_max_m"]
-                 for s in robust_default.scenarios["robustness"]["samples"]}
+    by_corner = {s["perturbation"]["corner"]: s["metrics"] for s in robust_default.scenarios["robustness"]["samples"]}
     for end, m in (("min", 0.0), ("max", 0.05)):
         w = abs(build_model(robot.with_payload_mass(m)).gravity.tip_deflection_m)
         floor = abs(w - w_nom) * min(math.cos(a) for a in holds)
         assert floor > 0.002                              # statics alone miss the 2 mm requirement
-        assert by_corner[f"payload_mass_kg={end}"] >= 0.9 * floor
-    # the verdict and the report name it as a failed robust requirement
-    from fltune.verify.report import robust_requirement_rows
-    rows = [r for r in robust_requirement_rows(robust_default) if r["check"] == "robustness.tip_error_max_m"]
-    assert rows and rows[0]["passed"] is False and worst["sample"]["corner"] in rows[0]["note"]
+        mt = by_corner[f"payload.mass={end}"]
+        assert mt["payload_told_kg"] == pytest.approx(m)
+        assert mt["tip_error_max_m_nominal_payload"] >= 0.9 * floor
+        # told the payload, the schedule removes at least half of the static change (short horizon here)
+        assert mt["tip_error_max_m_nominal_payload"] - mt["tip_error_max_m"] >= 0.5 * floor
+    assert worst["tip_error_max_m_nominal_payload"]["value"] > 0.002
+    assert worst["tip_error_max_m_nominal_payload"]["sample"]["corner"].startswith("payload.mass=")
 
 
 def test_corners_run_collision_and_push_and_every_sample_free_motion(robust_default):

@@ -50,7 +50,8 @@ class VBPSMCMirror:
         if self.tf is not None:
             self.structure = self.structure + ("dfilter",)
         from fltune.control import DeflectionCompensator
-        self.compensate = DeflectionCompensator(p)
+        comp = getattr(controller, "_comp", None)    # the controller's own map: keeps its set_payload
+        self.compensate = comp if isinstance(comp, DeflectionCompensator) else DeflectionCompensator(p)
 
     def param_vector(self) -> np.ndarray:
         p = self.params

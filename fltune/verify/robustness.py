@@ -2,20 +2,19 @@
 
 Each sample is a perturbed :class:`~fltune.robot.Robot` (``dataclasses.replace``) rebuilt into a model
 with :func:`fltune.model.build_model` (same number of modes); the controller keeps the nominal
-parameters. The uncertain quantities are one table, :data:`UNCERTAIN` (docs/verify.md):
-
-- payload mass uniform over ``payload.mass_range`` (the nominal mass when no range is given);
-- Young's modulus x U(0.95, 1.05);
-- modal damping ratios x log-uniform(0.5, 2);
-- joint viscous and Coulomb friction x U(0.5, 1.5);
-
-and a one-sample computation delay in every robustness run (the conservative end).
+parameters. The uncertain quantities are data: the robot file's ``uncertainty`` section, or its defaults
+(fltune.uncertainty.default_uncertainty: rotor inertia x [0.7, 1.3], payload over ``payload.mass_range``,
+E x [0.95, 1.05], modal damping x log-uniform [0.5, 2], each friction term x [0.5, 1.5], delay 0-2
+samples, gauge scale x [0.95, 1.05]); :func:`uncertain_quantities` turns it into the table.
+Every perturbation carries one key per quantity, named by its robot-file path (absolute value), beside
+today's keys (``payload_mass_kg``, ``youngs_factor``, ``damping_factor``, ``friction_factor`` = the
+viscous-friction factor, ``delay_samples``).
 
 **Corners** (:func:`corner_perturbations`): the nominal point, then each uncertain quantity at each end
 of its range, one at a time, the others nominal (``1 + 2 n`` points at most, not the ``2^n`` vertices).
 Monte Carlo sample ``i`` draws from ``numpy.random.default_rng([seed, i])``, so a sample does not depend
-on which worker runs it or on how many there are. A new uncertain quantity is one more
-:class:`Uncertain` entry in the table.
+on which worker runs it or on how many there are. A new uncertain quantity is one more entry of the
+robot's ``uncertainty`` section.
 
 Every limit of :func:`robustness_checks` comes from the requirements alone: the same number judges
 every sample; nothing is scaled by the sample it judges. A relative damping floor is its own
@@ -33,51 +32,31 @@ import numpy as np
 
 from .checks import Check, check_max, check_min, check_true
 
-__all__ = ["Uncertain", "UNCERTAIN", "sample_perturbation", "corner_perturbations", "perturbed_robot",
+__all__ = ["Uncertain", "UNCERTAIN", "uncertain_quantities", "LEGACY_KEYS", "sample_perturbation", "corner_perturbations", "perturbed_robot",
            "structural_damping_floor", "aggregate", "robustness_checks", "TOLERANCES", "WORST",
            "CORNER_WORST"]
 
 TOLERANCES = {"youngs_modulus": (0.95, 1.05), "damping": (0.5, 2.0), "friction": (0.5, 1.5),
-              "delay_samples": 1}
+              "delay_samples": 1}   # former fixed table (kept for callers); the robot's uncertainty rules
 
-
-def _mass_range(robot) -> tuple[float, float]:
-    r = robot.payload.mass_range_kg
-    m = float(robot.payload.mass_kg)
-    return (float(r[0]), float(r[1])) if r else (m, m)
-
-
-def _apply_payload(robot, m):
-    return dataclasses.replace(robot, payload=dataclasses.replace(robot.payload, mass_kg=float(m)))
-
-
-def _apply_youngs(robot, f):
-    return dataclasses.replace(robot, link=dataclasses.replace(
-        robot.link, youngs_modulus_pa=robot.link.youngs_modulus_pa * f))
-
-
-def _apply_damping(robot, f):
-    return dataclasses.replace(robot, link=dataclasses.replace(
-        robot.link, damping_ratio=tuple(z * f for z in robot.link.damping_ratio)))
-
-
-def _apply_friction(robot, f):
-    return dataclasses.replace(robot, joint=dataclasses.replace(
-        robot.joint, viscous_friction_nm_s_rad=robot.joint.viscous_friction_nm_s_rad * f,
-        coulomb_friction_nm=robot.joint.coulomb_friction_nm * f))
+#: today's perturbation keys -> the robot-file path they come from (value: absolute, or factor "f")
+LEGACY_KEYS = {"payload_mass_kg": ("payload.mass", "abs"), "youngs_factor": ("link.youngs_modulus", "f"),
+               "damping_factor": ("link.damping_ratio", "f"), "friction_factor": ("joint.viscous_friction", "f"),
+               "delay_samples": ("controller.delay_samples", "abs")}
 
 
 @dataclass(frozen=True)
 class Uncertain:
-    """One uncertain quantity of the plant.
+    """One uncertain quantity of the plant, from the robot's ``uncertainty`` section.
 
     Attributes
     ----------
-    key : perturbation key (``scenarios.robustness.samples[i].perturbation[key]``).
+    key : the robot-file path (``scenarios.robustness.samples[i].perturbation[key]``, absolute SI value).
     label : words for the report.
     nominal : robot -> nominal value. bounds : robot -> (low, high).
-    draw : ``"uniform"`` or ``"log-uniform"`` (Monte Carlo distribution over the bounds).
+    draw : ``"uniform"``, ``"normal"`` or ``"log-uniform"`` (Monte Carlo distribution over the bounds).
     apply : (robot, value) -> perturbed robot.
+    integer : whole numbers only (the delay in samples).
     """
     key: str
     label: str
@@ -85,65 +64,112 @@ class Uncertain:
     bounds: Callable
     draw: str
     apply: Callable
+    integer: bool = False
 
 
-#: the declared uncertainty; the order is the Monte Carlo draw order (keeps samples reproducible)
-UNCERTAIN: tuple[Uncertain, ...] = (
-    Uncertain("payload_mass_kg", "payload mass (kg)", lambda r: float(r.payload.mass_kg), _mass_range,
-              "uniform", _apply_payload),
-    Uncertain("youngs_factor", "Young's modulus factor", lambda r: 1.0,
-              lambda r: TOLERANCES["youngs_modulus"], "uniform", _apply_youngs),
-    Uncertain("damping_factor", "structural damping factor", lambda r: 1.0,
-              lambda r: TOLERANCES["damping"], "log-uniform", _apply_damping),
-    Uncertain("friction_factor", "joint friction factor", lambda r: 1.0,
-              lambda r: TOLERANCES["friction"], "uniform", _apply_friction),
-)
+def uncertain_quantities(robot) -> tuple[Uncertain, ...]:
+    """The table of uncertain quantities of ``robot`` (its ``uncertainty`` section or the defaults,
+    fltune.uncertainty), in the Monte Carlo draw order."""
+    from fltune.uncertainty import QUANTITIES, entries_of
+    out = []
+    for e in entries_of(robot):
+        q = QUANTITIES[e.path]
+        out.append(Uncertain(e.path, f"{q.label} ({q.unit})", lambda r, q=q: float(q.nominal(r)),
+                             lambda r, e=e: e.bounds(r), e.distribution, q.apply, q.integer))
+    return tuple(out) + tuple(UNCERTAIN)
 
 
-def _nominal(robot) -> dict[str, float]:
-    return {q.key: float(q.nominal(robot)) for q in UNCERTAIN}
+#: extra quantities beside the robot's section (empty; tests and plug-ins may add entries)
+UNCERTAIN: tuple[Uncertain, ...] = ()
+
+
+def _nominal(robot, table=None) -> dict[str, float]:
+    return {q.key: float(q.nominal(robot)) for q in (table or uncertain_quantities(robot))}
+
+
+def _with_legacy(robot, values: dict[str, float]) -> dict[str, Any]:
+    """Today's keys (payload_mass_kg, youngs_factor, damping_factor, friction_factor, delay_samples)
+    from the path values; friction_factor is the viscous-friction factor (docs/verify.md)."""
+    from fltune.uncertainty import QUANTITIES
+    out: dict[str, Any] = {}
+    for key, (path, how) in LEGACY_KEYS.items():
+        n = float(QUANTITIES[path].nominal(robot))
+        v = float(values.get(path, n))
+        out[key] = (int(round(v)) if key == "delay_samples" else v) if how == "abs" else (v / n if n else 1.0)
+    return out
+
+
+def _point(robot, values: dict[str, float], head: dict) -> dict[str, Any]:
+    return {**head, **_with_legacy(robot, values), **values}
+
+
+def _draw(rng, q: Uncertain, lo: float, hi: float) -> float:
+    if q.draw == "log-uniform" and lo > 0:
+        v = math.exp(rng.uniform(math.log(lo), math.log(hi)))
+    elif q.draw == "normal":
+        v = min(hi, max(lo, rng.normal(0.5 * (lo + hi), 0.25 * (hi - lo))))
+    else:
+        v = rng.uniform(lo, hi)
+    return float(round(v)) if q.integer else float(v)
 
 
 def sample_perturbation(robot, seed: int, index: int) -> dict[str, Any]:
     """Monte Carlo sample ``index`` (reproducible from ``(seed, index)`` alone)."""
     rng = np.random.default_rng([int(seed), int(index)])
-    out: dict[str, Any] = {"kind": "monte-carlo", "index": int(index)}
-    for q in UNCERTAIN:
+    vals = {}
+    for q in uncertain_quantities(robot):
         lo, hi = q.bounds(robot)
-        if q.draw == "log-uniform":
-            out[q.key] = float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
-        else:
-            out[q.key] = float(rng.uniform(lo, hi))
-    out["delay_samples"] = int(TOLERANCES["delay_samples"])
-    return out
+        vals[q.key] = _draw(rng, q, float(lo), float(hi))
+    return _point(robot, vals, {"kind": "monte-carlo", "index": int(index)})
 
 
 def corner_perturbations(robot) -> list[dict[str, Any]]:
     """The nominal point, then each uncertain quantity at each end of its range, one at a time.
 
-    An end equal to the nominal value (e.g. no ``payload.mass_range``) adds no corner. Every corner has
-    the one-sample delay. ``corner`` names it: ``"nominal"`` or ``"<key>=min"`` / ``"<key>=max"``.
+    An end equal to the nominal value (e.g. a range starting at the nominal) adds no corner, so there
+    are ``1 + 2 n`` corners for ``n`` quantities with both ends off nominal. ``corner`` names it:
+    ``"nominal"`` or ``"<path>=min"`` / ``"<path>=max"``.
     """
-    nom = _nominal(robot)
-    d = int(TOLERANCES["delay_samples"])
-    out = [{"kind": "corner", "index": 0, "corner": "nominal", **nom, "delay_samples": d}]
-    for q in UNCERTAIN:
+    table = uncertain_quantities(robot)
+    nom = _nominal(robot, table)
+    out = [_point(robot, nom, {"kind": "corner", "index": 0, "corner": "nominal"})]
+    for q in table:
         for end, v in zip(("min", "max"), q.bounds(robot)):
             if abs(float(v) - nom[q.key]) <= 1e-12 * max(1.0, abs(nom[q.key])):
                 continue
-            out.append({"kind": "corner", "index": len(out), "corner": f"{q.key}={end}",
-                        **{**nom, q.key: float(v)}, "delay_samples": d})
+            out.append(_point(robot, {**nom, q.key: float(v)},
+                              {"kind": "corner", "index": len(out), "corner": f"{q.key}={end}"}))
     return out
 
 
 def perturbed_robot(robot, pert: dict[str, Any]):
-    """The robot with a perturbation applied (a new frozen Robot); missing keys stay nominal."""
-    nom = _nominal(robot)
+    """The robot with a perturbation applied (a new frozen Robot); missing keys stay nominal.
+
+    Path keys (``joint.rotor_inertia``, ...) rule; today's keys (``payload_mass_kg``, ``youngs_factor``,
+    ``damping_factor``, ``friction_factor``: viscous and Coulomb) apply where their path is absent.
+    The delay and the gauge scale are not robot fields (the scenario and the model take them).
+    """
+    from fltune.uncertainty import QUANTITIES
     out = robot
-    for q in UNCERTAIN:
-        v = float(pert.get(q.key, nom[q.key]))
-        if v != nom[q.key] or q.key == "payload_mass_kg":
-            out = q.apply(out, v)
+    for key, (path, how) in LEGACY_KEYS.items():
+        if key in pert and path not in pert and key != "delay_samples":
+            v = float(pert[key])
+            if how == "abs":
+                out = QUANTITIES[path].apply(out, v)
+            elif v != 1.0:
+                n = float(QUANTITIES[path].nominal(out))
+                out = QUANTITIES[path].apply(out, n * v)
+                if key == "friction_factor" and "joint.coulomb_friction" not in pert:
+                    out = QUANTITIES["joint.coulomb_friction"].apply(
+                        out, QUANTITIES["joint.coulomb_friction"].nominal(out) * v)
+    for q in uncertain_quantities(robot):
+        if q.key in pert and pert[q.key] is not None:
+            v = float(pert[q.key])
+            if v != float(q.nominal(robot)) or q.key == "payload.mass":
+                out = q.apply(out, v)
+    for path, qq in QUANTITIES.items():     # path keys outside the robot's table (e.g. a sweep)
+        if path in pert and pert[path] is not None and path not in {q.key for q in uncertain_quantities(robot)}:
+            out = qq.apply(out, float(pert[path]))
     return out
 
 
@@ -155,7 +181,7 @@ def structural_damping_floor(robot) -> float:
 
 #: free-motion metric -> "max" | "min" (worst over every sample and corner)
 WORST = {
-    "tip_error_max_m": "max", "residual_vibration_strain": "max", "max_joint_velocity_rad_s": "max",
+    "tip_error_max_m": "max", "tip_error_max_m_nominal_payload": "max", "residual_vibration_strain": "max", "max_joint_velocity_rad_s": "max",
     "overshoot_rad": "max", "peak_torque_nm": "max", "final_error_rad": "max",
     "linear_min_damping_ratio": "min", "linear_min_damping_ratio_relative": "min",
     "linear_first_mode_damping_ratio": "min",

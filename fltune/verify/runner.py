@@ -59,6 +59,7 @@ class VerifyResult:
     series: dict = field(default_factory=dict)       # (scenario, key) -> {name: array}; not serialised
     params_meta: dict = field(default_factory=dict)
     report_files: list = field(default_factory=list)
+    sensitivity: list | None = None                  # fltune.verify.sensitivity (--sensitivity)
 
     @property
     def verdict(self) -> str:
@@ -82,6 +83,7 @@ class VerifyResult:
             "scenario_definitions": self.definitions,
             "settings": self.settings,
             "warnings": list(self.warnings),
+            **({"sensitivity": self.sensitivity} if self.sensitivity is not None else {}),
         }
 
 
@@ -128,6 +130,7 @@ def execute_task(task: SimTask) -> dict[str, Any]:
     model, cp = _model_for(task.params, task.perturbation)
     p = cp.replace(**dict(task.run.overrides)) if task.run.overrides else cp
     ctrl = make_controller(task.run.controller, p)
+    model, told = _tell_payload(model, task, ctrl)     # issue 12/13: gauge scale, set_payload
     scen = task.spec.scenario
     if task.perturbation is not None:
         scen = dataclasses.replace(scen, delay_samples=int(task.perturbation.get("delay_samples", 0)))
@@ -138,6 +141,8 @@ def execute_task(task: SimTask) -> dict[str, Any]:
         fallback = f"{task.scenario}/{task.run.key}: fast simulation failed ({str(exc).splitlines()[0][:120]}); " \
                    f"reference loop used"
         ctrl = make_controller(task.run.controller, p)
+        if told is not None:
+            ctrl.set_payload(told)
         res = simulate(model, ctrl, scen, method="reference")
     meta = task.spec.meta
     if task.scenario == "free_motion":
@@ -161,6 +166,8 @@ def execute_task(task: SimTask) -> dict[str, Any]:
                   "linear_min_damping_ratio_relative": la["min_damping_ratio"] / zs if zs > 0 else math.nan,
                   "structural_damping_ratio_min": zs,
                   "linear_first_mode_damping_ratio": la["first_mode_damping_ratio"]})
+    if told is not None and task.scenario == "robustness":
+        m.update(_nominal_payload_error(model, task, p, scen, m, told))
     m["joint_range_exceeded_rad"] = E.joint_range_exceeded(res.theta, model.robot.joint.range_rad)
     m["method"] = res.method
     m["velocity_limit_rad_s"] = float(p.velocity_limit_rad_s)
@@ -176,6 +183,43 @@ def execute_task(task: SimTask) -> dict[str, Any]:
     return out
 
 
+def _tell_payload(model, task: SimTask, ctrl):
+    """The perturbed plant's gauge scale (fltune.uncertainty.strain_scale) and, when the params carry a
+    payload schedule, ``ctrl.set_payload(sample mass)``: a real cell knows what it picked up.
+
+    Returns (model, told mass in kg or None)."""
+    from fltune.uncertainty import scale_model_strain, strain_scale
+    if task.perturbation is None:
+        return model, None
+    nominal_robot = _base(task.params)[0].robot
+    model = scale_model_strain(model, strain_scale(nominal_robot, task.perturbation))
+    if not getattr(_base(task.params)[1], "deflection_schedule_payload_kg", ()):
+        return model, None
+    m = float(model.robot.payload.mass_kg)
+    ctrl.set_payload(m)
+    return model, m
+
+
+def _nominal_payload_error(model, task: SimTask, p, scen, m: dict, told: float) -> dict:
+    """``tip_error_max_m_nominal_payload``: the same run with the runtime told the nominal payload
+    instead of the sample's (the set_payload call a cell that does not know its load would make)."""
+    from fltune.control import make_controller
+    from fltune.sim import simulate
+    m_nom = float(_base(task.params)[0].robot.payload.mass_kg)
+    if abs(told - m_nom) <= 1e-12:
+        return {"tip_error_max_m_nominal_payload": m["tip_error_max_m"], "payload_told_kg": told}
+    ctrl = make_controller(task.run.controller, p)
+    ctrl.set_payload(m_nom)
+    try:
+        res = simulate(model, ctrl, scen)
+    except (RuntimeError, NotImplementedError):
+        ctrl = make_controller(task.run.controller, p)
+        ctrl.set_payload(m_nom)
+        res = simulate(model, ctrl, scen, method="reference")
+    mm = E.robustness_metrics(res, task.spec.meta, task.tip_band_m)
+    return {"tip_error_max_m_nominal_payload": mm["tip_error_max_m"], "payload_told_kg": told}
+
+
 def _run_tasks(tasks: list[SimTask], jobs: int, progress: Callable | None) -> list[dict]:
     from fltune.scale.engine import run_sim_tasks
     return run_sim_tasks(execute_task, tasks, jobs, progress)
@@ -189,7 +233,8 @@ def _plain_meta(meta: dict) -> dict:
 
 def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1, seed: int = 0,
                report_dir=None, progress: Callable | None = None, *, time_scale: float = 1.0,
-               linear: bool = True, requirements: dict | None = None) -> VerifyResult:
+               linear: bool = True, requirements: dict | None = None,
+               sensitivity: bool = False) -> VerifyResult:
     """Verify a parameter set: linear checks, the paper's scenarios, robustness.
 
     Parameters
@@ -215,6 +260,8 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
         Run the linear checks (default True).
     requirements : dict, optional
         Requirement values applied over the robot file's ``requirements`` section.
+    sensitivity : bool
+        Run the one-at-a-time sensitivity study (fltune.verify.sensitivity; default False).
 
     Returns
     -------
@@ -282,6 +329,11 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
                 tasks.append(SimTask(nm, specs[nm].runs[0], specs[nm], params, pt, False, tip_band, band))
         specs = {k: v for k, v in specs.items() if k in names}
         specs["robustness"] = rspec
+    if sensitivity:     # one-at-a-time sweeps: the robustness free motion per point (docs/verify.md)
+        from .sensitivity import sensitivity_perturbations
+        sspec = rspec if robust else S.robustness_motion_spec(robot, params, hold_s=2.0 * ts, settle_s=1.2 * ts)
+        for pt in sensitivity_perturbations(robot):
+            tasks.append(SimTask("robustness", sspec.runs[0], sspec, params, pt, False, tip_band, band))
 
     n_lin = 1 if linear else 0
     if progress:
@@ -303,9 +355,13 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
     series: dict = {}
     samples: list[dict] = []
     corner_runs: dict[str, list] = {nm: [] for nm in CORNER_SCENARIOS}
+    sens_runs: list[dict] = []
     for r in results:
         if r.get("warning") and r["warning"] not in warnings:
             warnings.append(r["warning"])
+        if (r["perturbation"] or {}).get("kind") == "sensitivity":
+            sens_runs.append({"perturbation": r["perturbation"], "metrics": r["metrics"]})
+            continue
         if r["scenario"] == "robustness":
             samples.append({"perturbation": r["perturbation"], "metrics": r["metrics"]})
             continue
@@ -348,6 +404,10 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
     params_meta = {"params_input_hash": params.get("input_hash"), "name": params.get("name")}
     result = VerifyResult(all_passed(checks), checks, scen_out, lin_info, comparison, req, definitions,
                           settings, warnings, series, params_meta)
+    if sensitivity:
+        from .sensitivity import SWEEP_POINTS, sensitivity_study
+        result.sensitivity = sensitivity_study(robot, sens_runs, req, FINAL_ERROR_LIMIT_RAD)
+        settings["sensitivity"] = {"points": SWEEP_POINTS, "runs": len(sens_runs)}
     if report_dir is not None:
         from .report import write_report
         result.report_files = write_report(result, report_dir)
