@@ -164,9 +164,6 @@ def read_uncertainty(value: Any, robot, fail: Callable) -> tuple[UncertaintyEntr
         q = QUANTITIES[path]
         if lo < 0:
             raise fail(fk, f"must be non-negative, got [{pair[0]}, {pair[1]}]")
-        if kind == "factor" and not float(q.nominal(robot)) > 0:
-            raise fail(fk, f"a factor needs a positive value at {path} in the file (it is "
-                           f"{q.nominal(robot)!r}); give range: [lo, hi] instead")
         if q.integer and kind == "range" and not (float(lo).is_integer() and float(hi).is_integer()):
             raise fail(fk, f"must be whole numbers of samples, got [{pair[0]}, {pair[1]}]")
         if q.integer and kind == "factor":
@@ -178,7 +175,7 @@ def read_uncertainty(value: Any, robot, fail: Callable) -> tuple[UncertaintyEntr
         dist = spec.get("distribution", "uniform")
         if dist not in DISTRIBUTIONS:
             raise fail(f"{f}.distribution", f"expected one of {', '.join(DISTRIBUTIONS)}, got {dist!r}")
-        if dist == "log-uniform" and not lo * (1.0 if kind == "factor" else 1.0) > 0:
+        if dist == "log-uniform" and not lo > 0:
             raise fail(f"{f}.distribution", "log-uniform needs lo > 0")
         out.append(UncertaintyEntry(str(path), kind, lo, hi, dist))
     return tuple(out)

@@ -85,3 +85,19 @@ requirements:                  # free mapping, read by design/verify (the full l
   #                                  # damping, every robustness sample
   # Requirements hold over payload.mass_range and the other tolerances by default; to check one at the
   # nominal point only, mark it, e.g.  tip_error_m: {value: 0.002, nominal_only: true}
+
+uncertainty:                   # issue 12: what verify's robustness and --sensitivity vary (the fltune
+                               # defaults, written out; docs/robot-description.md "uncertainty")
+  joint.rotor_inertia: {factor: [0.7, 1.3]}   # [assumption] catalogue rotor inertia and the gearhead's
+                               # own inertia reflected at 74^2: +-30 % (issue 12: the figure that decides
+                               # the joint-speed overshoot)
+  payload.mass: {range: [0.0, 0.05]}          # = payload.mass_range [assumption]
+  link.youngs_modulus: {factor: [0.95, 1.05]} # [assumption] aluminium alloy handbook spread +-5 %
+  link.damping_ratio: {factor: [0.5, 2.0], distribution: log-uniform}  # [assumption] structural
+                               # damping is known to a factor of 2 until a ring-down is identified
+  joint.viscous_friction: {factor: [0.5, 1.5]}  # [assumption] until identified from a motor log
+  joint.coulomb_friction: {factor: [0.5, 1.5]}  # [assumption] idem
+  joint.static_friction: {factor: [0.5, 1.5]}   # [assumption] idem (slow torque ramp)
+  controller.delay_samples: {range: [0, 2]}     # [assumption] 0-2 samples of computation delay
+  strain_gauge.gauge_factor: {factor: [0.95, 1.05]}  # [assumption] gauge-chain scale error: gauge
+                               # factor tolerance, bridge completion and amplifier gain, +-5 % in all

@@ -63,7 +63,9 @@ def test_to_dict_is_plain_si(path):
         if where.startswith(".requirements") or where in (".name", ".description"):
             continue
         assert type(v) in (float, int, str), (where, v)
-        if type(v) is str:
+        if type(v) is str and where.startswith(".uncertainty."):
+            assert where.endswith(".distribution") and v in ("uniform", "normal", "log-uniform"), (where, v)
+        elif type(v) is str:
             assert where in (".link.material", ".link.section.shape", ".strain_gauge.bridge",
                              ".boundary", ".strain_gauge.signal.unit", ".strain_gauge.signal.bridge",
                              ".controller.strain_gain_unit"), (where, v)

@@ -181,8 +181,9 @@ def test_monte_carlo_reproducible_and_job_independent(params, params_file):
     from fltune.fileio import dump_json
     b = json.loads(dump_json(b))          # the same plain-JSON conversion as --json
     # corners: the nominal point and each uncertain quantity at each end of its range, one at a time
-    # (payload 0 and 0.05 kg, E, damping and friction factors), plus the one Monte Carlo sample
-    assert a["n_samples"] == 1 + (1 + len({lo, hi} - {robot.payload.mass_kg}) + 2 * 3)
+    # (payload 0 and 0.05 kg and the 8 other quantities of the recipe's uncertainty section), plus the
+    # one Monte Carlo sample
+    assert a["n_samples"] == 1 + (1 + len({lo, hi} - {robot.payload.mass_kg}) + 2 * 8)
     assert json.dumps(a, sort_keys=True, default=str) == json.dumps(b, sort_keys=True, default=str)
 
 

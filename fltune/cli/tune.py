@@ -55,9 +55,11 @@ def bundled_recipe() -> Path:
                    "FLTUNE_VERIFIED 0: the C header then builds only with -DFLTUNE_ALLOW_UNVERIFIED).")
 @click.option("--time-scale", type=click.FloatRange(min=0.05, max=10.0), default=1.0, show_default=True,
               help="Scale verify's hold/contact/recovery durations.")
+@click.option("--sensitivity/--no-sensitivity", "sensitivity", default=True, show_default=True,
+              help="Verify's one-at-a-time sensitivity study over the robot's uncertainty (docs/verify.md).")
 @handle_errors
 def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, allow_unverified, time_scale,
-            scheduler="local"):
+            scheduler="local", sensitivity=True):
     """Robot description -> model -> FL-VB-PSMC parameters -> verification -> firmware exports.
 
     Without ROBOT.yaml the bundled paper recipe (paper-al-beam) is used.
@@ -95,7 +97,7 @@ def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, allow_u
     from fltune.scale.engine import use_scheduler
     with use_scheduler(scheduler):
         result = run_verify(params, monte_carlo=monte_carlo, jobs=jobs, seed=seed, report_dir=out / "verify",
-                            progress=bar, time_scale=time_scale)
+                            progress=bar, time_scale=time_scale, sensitivity=sensitivity)
     t3 = time.perf_counter()
     timings["verify_s"] = t3 - t2
     record, record_bytes = write_record(result, sha256_hex(params_bytes), params_file="params.yaml",

@@ -146,9 +146,11 @@ def write_record(result, params_sha256: str, *, params_file: str, overrides: dic
 @click.option("--require", "require", multiple=True, metavar="KEY=VALUE",
               help="Override a requirement (docs/verify.md keys), e.g. --require tip_error_m=0.001; "
                    "VALUE 'null' disables the check.")
+@click.option("--sensitivity/--no-sensitivity", "sensitivity", default=False, show_default=True,
+              help="One-at-a-time sensitivity study over the robot's uncertainty (docs/verify.md).")
 @handle_errors
 def command(params_file, scenarios, report_dir, record_file, as_json, monte_carlo, jobs, seed, time_scale,
-            require, scheduler="local"):
+            require, scheduler="local", sensitivity=False):
     """Verify a parameter set: discrete closed-loop poles and margins, the paper's free-motion,
     collision and human-push experiments and robustness in nonlinear simulation; pass/fail checks.
 
@@ -173,7 +175,7 @@ def command(params_file, scenarios, report_dir, record_file, as_json, monte_carl
     with use_scheduler(scheduler):
         result = run_verify(params, scenarios=list(scenarios) or None, monte_carlo=monte_carlo, jobs=jobs,
                             seed=seed, report_dir=report_dir, progress=bar, time_scale=time_scale,
-                            requirements=overrides)
+                            requirements=overrides, sensitivity=sensitivity)
     if record_file or report_dir:
         write_record(result, params_sha256, params_file=params_file, overrides=overrides,
                      record_path=record_file, report_dir=report_dir)

@@ -351,12 +351,20 @@ def write_report(result, report_dir) -> list[Path]:
     out = Path(report_dir)
     out.mkdir(parents=True, exist_ok=True)
     images = make_plots(result)
+    if getattr(result, "sensitivity", None):        # issue 12: tornado plot and table (fltune.verify.sensitivity)
+        from fltune.plotting import png_bytes
+        from .sensitivity import tornado_figure
+        images["sensitivity_tornado.png"] = png_bytes(tornado_figure(result.sensitivity))
     paths = []
     for name, data in images.items():
         atomic_write_bytes(out / name, data)
         paths.append(out / name)
     atomic_write_text(out / "metrics.json", dump_json(result.to_dict()))
     paths.append(out / "metrics.json")
-    atomic_write_text(out / "report.html", render_html(result, images))
+    html = render_html(result, images)
+    if getattr(result, "sensitivity", None):
+        from .sensitivity import sensitivity_html
+        html = html.replace("<h2>Plots</h2>", sensitivity_html(result.sensitivity) + "\n<h2>Plots</h2>", 1)
+    atomic_write_text(out / "report.html", html)
     paths.append(out / "report.html")
     return paths

@@ -137,9 +137,7 @@ def tornado_figure(sensitivity: list[dict], checks: list[str] | None = None, max
     """Tornado plot: per check, each parameter's margin range over its sweep (widest on top), the
     zero line (the limit) and, dashed, the nominal margin. Default checks: the ``max_checks`` with the
     smallest margin anywhere. Returns a matplotlib Figure."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
     if checks is None:
         lowest: dict[str, float] = {}
         for s in sensitivity:
@@ -149,15 +147,16 @@ def tornado_figure(sensitivity: list[dict], checks: list[str] | None = None, max
                     lowest[name] = min(lowest.get(name, math.inf), min(ms))
         checks = sorted(lowest, key=lambda n: lowest[n])[:max_checks]
     n = max(1, len(checks))
-    fig, axes = plt.subplots(n, 1, figsize=(7.5, 1.2 + 0.45 * max(3, len(sensitivity)) * n), squeeze=False)
+    fig = Figure(figsize=(7.5, 1.2 + 0.45 * max(3, len(sensitivity)) * n))
+    axes = fig.subplots(n, 1, squeeze=False)
     for ax, name in zip(axes[:, 0], checks):
         rows = deciding(sensitivity, name)[::-1]
         for y, (par, lo, hi) in enumerate(rows):
             ax.barh(y, hi - lo, left=lo, color="tab:red" if lo < 0 else "tab:blue", alpha=0.75)
             s = next(x for x in sensitivity if x["parameter"] == par)
             if name in s["flips_at"]:
-                ax.annotate(f"flips at {s['flips_at'][name]:.4g}", (lo, y), fontsize=7, va="center",
-                            ha="right")
+                ax.annotate(f"flips at {s['flips_at'][name]:.4g}", (hi, y), fontsize=7, va="center",
+                            ha="left")
         ax.set_yticks(range(len(rows)), [r[0] for r in rows], fontsize=8)
         ax.axvline(0.0, color="k", lw=1)
         ax.set_title(f"{name}: margin to the limit over each range (others nominal)", fontsize=9)
@@ -167,3 +166,28 @@ def tornado_figure(sensitivity: list[dict], checks: list[str] | None = None, max
     fig.suptitle("Which assumption decides this verdict", fontsize=10)
     fig.tight_layout()
     return fig
+
+
+def sensitivity_html(sensitivity: list[dict]) -> str:
+    """The sensitivity table for the HTML report: per parameter, its range, and per check the margin
+    at the low end, the nominal-side middle and the high end, and where the verdict flips."""
+    from html import escape
+
+    def f(x):
+        return "—" if x is None or not _finite(x) else f"{float(x):.4g}"
+    rows = []
+    for s in sensitivity:
+        for name, ms in s["checks"].items():
+            if all(_finite(m) and abs(m) == 1.0 for m in ms) and name not in s["flips_at"]:
+                continue          # a pass/fail check that never changes: nothing to read
+            flip = s["flips_at"].get(name)
+            rows.append(f"<tr><td class=\"l\">{escape(s['parameter'])}</td><td>{f(s['values'][0])} … "
+                        f"{f(s['values'][-1])} {escape(s.get('unit', ''))}</td><td class=\"l\">{escape(name)}</td>"
+                        f"<td>{' / '.join(f(m) for m in ms)}</td>"
+                        f"<td>{'—' if flip is None else f(flip) + ' (interpolated)'}</td></tr>")
+    return ("<h2>Sensitivity: which assumption decides this verdict</h2>"
+            f"<p>Each uncertain quantity swept over its range at {SWEEP_POINTS} points, the others nominal "
+            "(short robustness free motion per point). Margin: signed distance to the check's limit in its "
+            "own unit, &gt; 0 passes.</p><table><tr><th class=\"l\">parameter</th><th>range</th>"
+            "<th class=\"l\">check</th><th>margin at each point</th><th>verdict flips at</th></tr>"
+            + "".join(rows) + "</table>")
