@@ -118,7 +118,8 @@ def test_monte_carlo_two_workers_equals_serial(paper_recipe):
     assert a["settings"].pop("jobs") == 1 and b["settings"].pop("jobs") == 2
     assert json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)   # NaN-safe equality
     samples = a["scenarios"]["robustness"]["samples"]
-    assert len(samples) == 3 + 4                       # payload corners + Monte Carlo
+    rb = a["scenarios"]["robustness"]
+    assert rb["n_corners"] == 1 + 2 * 9 and len(samples) == rb["n_corners"] + 4   # corners + Monte Carlo
     masses = [s["perturbation"]["payload_mass_kg"] for s in samples if s["perturbation"]["kind"] == "monte-carlo"]
     assert len(set(masses)) == 4 and all(0.0 <= m <= 0.05 for m in masses)   # drawn over mass_range
 

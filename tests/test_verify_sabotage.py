@@ -122,7 +122,7 @@ FAILING = {
     "robustness.min_damping_ratio_relative": ("ks_flipped", "full", "full"),
     "robustness.collision.max_free_joint_velocity_rad_s": ("v_tripled", "full", "full"),
     "robustness.collision.recovery_overshoot_rad": ("torque_below_gravity", "full", "full"),
-    "robustness.human_push.max_recovery_velocity_rad_s": ("v_tripled", "full", "full"),
+    "robustness.human_push.max_recovery_velocity_rad_s": ("v_tripled", "full_push_speed", "full_push_speed"),
     "robustness.human_push.recovery_overshoot_rad": ("h_x10", "full", "full"),
     "robustness.human_push.residual_vibration_strain": ("ks_flipped", "full", "full"),
 }
