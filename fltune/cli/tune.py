@@ -58,9 +58,11 @@ def bundled_recipe() -> Path:
 @click.option("--runtime", type=click.Choice(("python", "c")), default="python", show_default=True,
               help="Controller code in verify: the Python reference, or the exported C runtime compared "
                    "with it (docs/verify.md).")
+@click.option("--sensitivity/--no-sensitivity", "sensitivity", default=True, show_default=True,
+              help="Verify's one-at-a-time sensitivity study over the robot's uncertainty (docs/verify.md).")
 @handle_errors
 def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, allow_unverified, time_scale,
-            scheduler="local", runtime="python"):
+            scheduler="local", runtime="python", sensitivity=True):
     """Robot description -> model -> FL-VB-PSMC parameters -> verification -> firmware exports.
 
     Without ROBOT.yaml the bundled paper recipe (paper-al-beam) is used.
@@ -101,7 +103,7 @@ def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, allow_u
     from fltune.scale.engine import use_scheduler
     with use_scheduler(scheduler):
         result = run_verify(params, monte_carlo=monte_carlo, jobs=jobs, seed=seed, report_dir=out / "verify",
-                            progress=bar, time_scale=time_scale, runtime=runtime)
+                            progress=bar, time_scale=time_scale, runtime=runtime, sensitivity=sensitivity)
     t3 = time.perf_counter()
     timings["verify_s"] = t3 - t2
     record, record_bytes = write_record(result, sha256_hex(params_bytes), params_file="params.yaml",

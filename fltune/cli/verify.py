@@ -149,9 +149,11 @@ def write_record(result, params_sha256: str, *, params_file: str, overrides: dic
                    "compiled with the system C compiler and compared with Python (docs/verify.md).")
 @click.option("--precision", type=click.Choice(("double", "float")), default="double", show_default=True,
               help="fltune_real of the C runtime (--runtime c).")
+@click.option("--sensitivity/--no-sensitivity", "sensitivity", default=False, show_default=True,
+              help="One-at-a-time sensitivity study over the robot's uncertainty (docs/verify.md).")
 @handle_errors
 def command(params_file, scenarios, report_dir, record_file, as_json, monte_carlo, jobs, seed, time_scale,
-            require, scheduler="local", runtime="python", precision="double"):
+            require, scheduler="local", runtime="python", precision="double", sensitivity=False):
     """Verify a parameter set: discrete closed-loop poles and margins, the paper's free-motion,
     collision and human-push experiments and robustness in nonlinear simulation; pass/fail checks.
 
@@ -176,7 +178,7 @@ def command(params_file, scenarios, report_dir, record_file, as_json, monte_carl
     with use_scheduler(scheduler):
         result = run_verify(params, scenarios=list(scenarios) or None, monte_carlo=monte_carlo, jobs=jobs,
                             seed=seed, report_dir=report_dir, progress=bar, time_scale=time_scale,
-                            requirements=overrides, runtime=runtime, precision=precision)
+                            requirements=overrides, runtime=runtime, precision=precision, sensitivity=sensitivity)
     if record_file or report_dir:
         write_record(result, params_sha256, params_file=params_file, overrides=overrides,
                      record_path=record_file, report_dir=report_dir)

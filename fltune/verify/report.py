@@ -302,7 +302,10 @@ def write_report(result, report_dir, *, params: dict | None = None, design_resul
         paths.append(out / f["name"])
     atomic_write_text(out / "metrics.json", dump_json(result.to_dict()))
     paths.append(out / "metrics.json")
-    atomic_write_text(out / "report.html", render_html(result, figs, params=params, design_note=note,
-                                                       report_dir=out))
+    html = render_html(result, figs, params=params, design_note=note, report_dir=out)
+    if getattr(result, "sensitivity", None):        # issue 12: the sensitivity table (fltune.verify.sensitivity)
+        from .sensitivity import sensitivity_html
+        html = html.replace('<h2 id="figures">', sensitivity_html(result.sensitivity) + '\n<h2 id="figures">', 1)
+    atomic_write_text(out / "report.html", html)
     paths.append(out / "report.html")
     return paths
