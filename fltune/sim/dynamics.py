@@ -388,13 +388,28 @@ class Plant:
             k4 = f(x0 + hh * k3, tau, on_seg, side, fpush, p, e)
             return x0 + hh / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
+        args = [xk, tau, on, side, fpush, p, e]
+
+        def with_maxima(x_end, f_onset=None):
+            """Append the running maxima of the raw and the filtered force at this sub-step's end."""
+            if not n_obs:
+                return x_end
+            f_end = self.total_contact(x_end[:self.nx], on, side, p, e)
+            if f_onset is not None:
+                f_end = ca.fmax(f_end, f_onset)
+            return ca.vertcat(x_end, ca.fmax(xk[nxl], f_end), ca.fmax(xk[nxl + 1], x_end[self.nx]))
+
+        plain = ca.Function("rk4_plain", args, [with_maxima(rk4(xkl, h, on))])
         if not self.split_onset:
-            x_next = rk4(xkl, h, on)
+            self.substep = plain
         else:
             # Contact onset inside the step: the damper makes the force jump to c*pen_rate at
             # pen = 0+, which a fixed step integrates only to first order. Split the step at the
             # linearly predicted first onset: RK4 over [0, tau*] with the obstacles about to be hit
             # still off (the "before" branch, also at the end point), then over [tau*, h] with them on.
+            # Only a sub-step with a predicted onset runs the two halves (a conditional, so the other
+            # sub-steps cost one RK4 step); without an onset the split step equals the plain one
+            # (t_split = h, the second half has length 0), so both give the same numbers.
             eta_k, etad_k = xk[1:nq], xk[nq + 1:2 * nq]
             t_split = ca.SX(h)
             conds = []
@@ -419,26 +434,25 @@ class Plant:
                 xc, c, phic = e[o + 1], e[o + 3], e[o + 4:o + 4 + n]
                 rate_s = side[i] * (xc * x_split[nq] + ca.dot(phic, x_split[nq + 1:2 * nq]))
                 f_onset = ca.fmax(f_onset, ca.if_else(conds[i], ca.fmax(0.0, c * rate_s), 0.0))
+            split = ca.Function("rk4_split", args, [with_maxima(x_next, f_onset)])
+            any_onset = conds[0]
+            for cnd in conds[1:]:
+                any_onset = ca.logic_or(any_onset, cnd)
+            onset = ca.Function("onset", args, [any_onset])
+            am = [ca.MX.sym(f"a{j}", a.sparsity()) for j, a in enumerate(args)]
+            self.substep = ca.Function("rk4", am, [ca.if_else(onset(*am), split(*am), plain(*am), True)])
         if n_obs:
-            # running maxima of the raw and the filtered force at this sub-step's end
-            f_end = self.total_contact(x_next[:self.nx], on, side, p, e)
-            if self.split_onset:
-                f_end = ca.fmax(f_end, f_onset)
-            x_next = ca.vertcat(x_next, ca.fmax(xk[nxl], f_end), ca.fmax(xk[nxl + 1], x_next[self.nx]))
             # a period starts its maxima from the force at its first instant
             f0 = self.total_contact(xk[:self.nx], on, side, p, e)
             self.period_start = ca.Function("period_start", [xk, on, side, p, e],
                                             [ca.vertcat(xkl, f0, xk[self.nx])])
         else:
             self.period_start = None
-        self.substep = ca.Function("rk4", [xk, tau, on, side, fpush, p, e], [x_next])
-        xi = self.period_start(xk, on, side, p, e) if n_obs else xk
-        for _ in range(self.substeps):
-            xi = self.substep(xi, tau, on, side, fpush, p, e)
-        self.step = ca.Function("step", [xk, tau, on, side, fpush, p, e], [xi])
+        am = [ca.MX.sym(f"a{j}", a.sparsity()) for j, a in enumerate(args)]
+        self.step = ca.Function("step", am, [self.step_call(*am)])
         # one packed input: per-call argument conversion dominates small CasADi calls
         sizes = [self.nxa, 1, n_obs, n_obs, n_push, lay.size, e.numel()]
-        z = ca.SX.sym("z", sum(sizes))
+        z = ca.MX.sym("z", sum(sizes))
         offs = [0]
         for sz in sizes:
             offs.append(offs[-1] + sz)

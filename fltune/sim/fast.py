@@ -26,7 +26,8 @@ from pathlib import Path
 import numpy as np
 
 from .results import SimResult
-from .simulate import NEAR_MARGIN_M, NEAR_PERIODS, _result, prepare, simulate_reference
+from .prepared import NEAR_MARGIN_M, NEAR_PERIODS, _result, prepare, quantise
+from .reference import simulate_reference
 
 __all__ = ["simulate_fast", "build_loop_function", "cache_dir", "CHUNK"]
 
@@ -191,7 +192,6 @@ def simulate_fast(model, controller, scenario, mirror, *, substeps=None,
                                   friction_velocity_rad_s=friction_velocity_rad_s)
     f = build_loop_function(prep, mirror, compile)
     n, N1 = pp.n, s.t.size
-    from .simulate import quantise
     theta0_m = float(quantise(prep.x0[prep.enc_index], prep.enc_res))
     controller.reset(theta0_m)                     # leaves the Python object consistent
     thd = np.array([mirror.compensate(float(v)) for v in s.theta_d])
