@@ -87,7 +87,7 @@ def test_fast_path_compiled_equals_reference_fl_vb_psmc(tmp_path, monkeypatch):
     _, _, scen = _setup()
     ctrl = control.make_controller("fl-vb-psmc", params)
     ref = simulate(model, ctrl, scen, method="reference")
-    fast = simulate(model, ctrl, scen, method="auto")
+    fast = simulate(model, ctrl, scen, method="fast")
     _compare(fast, ref)
     assert np.max(np.abs(ref.v_c)) > 1e-3          # strain feedback active
     assert ref.contact_force.max() > 1.0 and np.max(np.abs(ref.external_force)) > 1.0

@@ -16,20 +16,18 @@ virtual machine evaluates the same function (slower, identical results up to rou
 
 from __future__ import annotations
 
-import hashlib
 import os
-import shutil
-import subprocess
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from .ccache import build_shared, cache_dir, compile_flags  # noqa: F401 (re-exported)
 from .results import SimResult
 from .prepared import NEAR_MARGIN_M, NEAR_PERIODS, _result, prepare, quantise
 from .reference import simulate_reference
 
-__all__ = ["simulate_fast", "build_loop_function", "cache_dir", "CHUNK"]
+__all__ = ["simulate_fast", "build_loop_function", "sample_function", "loop_inputs",
+           "unpack_outputs", "cache_dir", "compile_flags", "CHUNK"]
 
 #: Samples per compiled call.
 CHUNK = 1000
@@ -37,15 +35,14 @@ CHUNK = 1000
 _FUNCS: dict = {}
 
 
-def cache_dir() -> Path:
-    d = os.environ.get("FLTUNE_CACHE_DIR")
-    if d:
-        return Path(d)
-    xdg = os.environ.get("XDG_CACHE_HOME")
-    return (Path(xdg) if xdg else Path.home() / ".cache") / "fltune"
+def compensated_reference(mirror, theta_d):
+    """``mirror.compensate`` (eq. 15) of every sample, evaluated once per distinct value (the same
+    scalar function, so the same numbers as a per-sample loop)."""
+    vals, inv = np.unique(np.asarray(theta_d, dtype=float), return_inverse=True)
+    return np.array([mirror.compensate(float(v)) for v in vals])[inv.reshape(-1)]
 
 
-def _sample_function(prep, mirror):
+def sample_function(prep, mirror):
     """One control sample (X, U, P) -> (X', Y): SX sensors + controller, then the RK4 plant step with
     the fine (contact) or free sub-step count chosen by a short-circuit switch (only one runs)."""
     import casadi as ca
@@ -126,31 +123,18 @@ def _sample_function(prep, mirror):
 
 
 def _compile(fun, name: str):
-    """Generated C + gcc, cached by content hash; returns an external Function or None."""
+    """Generated C + the C compiler, cached by content hash; returns an external Function or None."""
     import casadi as ca
-    if os.environ.get("FLTUNE_SIM_COMPILE", "1") == "0":
+
+    def write(tmp):
+        cg = ca.CodeGenerator(f"{name}.c", {"with_header": False})
+        cg.add(fun)
+        cg.generate(tmp + os.sep)
+        return Path(tmp) / f"{name}.c"
+
+    so = build_shared(name, fun.serialize() + ca.__version__, write)
+    if so is None:
         return None
-    cc = os.environ.get("CC", "gcc")
-    if shutil.which(cc) is None:
-        return None
-    flags = ["-O1", "-fPIC", "-shared", "-ffp-contract=off"]
-    key = hashlib.sha256((fun.serialize() + ca.__version__ + " ".join([cc] + flags)).encode())
-    tag = key.hexdigest()[:24]
-    d = cache_dir()
-    so = d / f"{name}_{tag}.so"
-    if not so.exists():
-        try:
-            d.mkdir(parents=True, exist_ok=True)
-            with tempfile.TemporaryDirectory(dir=d) as tmp:
-                cg = ca.CodeGenerator(f"{name}.c", {"with_header": False})
-                cg.add(fun)
-                cg.generate(tmp + os.sep)
-                out = Path(tmp) / f"{name}.so"
-                subprocess.run([cc, *flags, str(Path(tmp) / f"{name}.c"), "-o", str(out), "-lm"],
-                               check=True, capture_output=True, timeout=600)
-                os.replace(out, so)          # atomic: concurrent processes never see half a file
-        except (OSError, subprocess.SubprocessError):
-            return None
     try:
         return ca.external(fun.name(), str(so))
     except RuntimeError:
@@ -167,7 +151,7 @@ def build_loop_function(prep, mirror, compile: bool = True):
     f = _FUNCS.get(key)
     if f is not None:
         return f
-    step = _sample_function(prep, mirror)
+    step = sample_function(prep, mirror)
     loop = step.mapaccum("fltune_loop", CHUNK)
     f = _compile(loop, "fltune_loop") if compile else None
     if f is None:
@@ -191,14 +175,9 @@ def simulate_fast(model, controller, scenario, mirror, *, substeps=None,
         return simulate_reference(model, controller, scenario, substeps=substeps,
                                   friction_velocity_rad_s=friction_velocity_rad_s)
     f = build_loop_function(prep, mirror, compile)
-    n, N1 = pp.n, s.t.size
-    theta0_m = float(quantise(prep.x0[prep.enc_index], prep.enc_res))
-    controller.reset(theta0_m)                     # leaves the Python object consistent
-    thd = np.array([mirror.compensate(float(v)) for v in s.theta_d])
-    U = np.vstack([thd[None, :], s.obstacle_active.T, s.push_force.T, s.strain_noise[None, :]])
-    P = np.concatenate([prep.pvec, prep.evec, mirror.param_vector(), [prep.enc_res, prep.strain_quantum]])
-    X = np.concatenate([prep.x0a, mirror.initial_state(theta0_m), np.zeros(prep.delay),
-                        np.ones(prep.n_obs), np.zeros(prep.n_obs)])
+    N1 = s.t.size
+    thd = compensated_reference(mirror, s.theta_d)
+    U, P, X = loop_inputs(prep, controller, mirror, thd)
     n_chunks = -(-N1 // CHUNK)
     # zero-copy evaluation through a FunctionBuffer; CasADi matrices are column-major, so a
     # C-ordered (CHUNK, rows) numpy array is the (rows, CHUNK) CasADi matrix
@@ -222,13 +201,39 @@ def simulate_fast(model, controller, scenario, mirror, *, substeps=None,
         Yall[i * CHUNK:(i + 1) * CHUNK] = Yb
         Xb[:] = Xout[-1]
     Y = Yall[:N1]
+    res = unpack_outputs(Y, prep, mirror, "fast")
+    if res is None:
+        return simulate_reference(model, controller, scenario, substeps=substeps,
+                                  friction_velocity_rad_s=friction_velocity_rad_s)
+    return res
+
+
+def loop_inputs(prep, controller, mirror, thd):
+    """Inputs of the sample function: ``U`` (rows: theta_d (compensated: ``thd``), obstacle on/off,
+    push forces, strain noise; one column per sample), ``P`` (plant, environment, controller,
+    encoder resolution, strain quantum) and the initial loop state ``X``. Resets ``controller`` to
+    the initial measured angle (leaves the Python object consistent)."""
+    s = prep.sampled
+    theta0_m = float(quantise(prep.x0[prep.enc_index], prep.enc_res))
+    controller.reset(theta0_m)
+    U = np.vstack([np.asarray(thd, dtype=float)[None, :], s.obstacle_active.T, s.push_force.T,
+                   s.strain_noise[None, :]])
+    P = np.concatenate([prep.pvec, prep.evec, mirror.param_vector(), [prep.enc_res, prep.strain_quantum]])
+    X = np.concatenate([prep.x0a, mirror.initial_state(theta0_m), np.zeros(prep.delay),
+                        np.ones(prep.n_obs), np.zeros(prep.n_obs)])
+    return U, P, X
+
+
+def unpack_outputs(Y, prep, mirror, method):
+    """The :class:`SimResult` of the per-sample outputs ``Y`` (rows: samples) of the sample function;
+    None when a recorded quantity is not finite (the caller falls back to the reference loop)."""
+    s, n, N1 = prep.sampled, prep.pp.n, Y.shape[0]
     n_lc = 4 if prep.n_obs else 0
     lc = Y[:, Y.shape[1] - n_lc:] if n_lc else None
     Y = Y[:, :Y.shape[1] - n_lc]
     if not np.all(np.isfinite(Y[:, :-len(mirror.signal_names)])) or (
             lc is not None and not np.all(np.isfinite(lc))):
-        return simulate_reference(model, controller, scenario, substeps=substeps,
-                                  friction_velocity_rad_s=friction_velocity_rad_s)
+        return None
     nx, no = prep.x0.size, prep.n_obs
     cols = np.cumsum([0, nx, 1, 1, 5, 1, 1, no, 1, 1])
     Xs, theta_m, strain_m, outs, tau_cmd, tau_app, fc, energy, fine = (
@@ -244,5 +249,5 @@ def simulate_fast(model, controller, scenario, mirror, *, substeps=None,
     signals["fault"] = np.zeros(N1)
     signals["fault_now"] = np.zeros(N1)
     signals["fine_step"] = fine.copy()
-    return _result(s, Xs, theta_m, strain_m, outs, tau_cmd, tau_app, fc, energy, signals, "fast",
+    return _result(s, Xs, theta_m, strain_m, outs, tau_cmd, tau_app, fc, energy, signals, method,
                    prep, n, lc)

@@ -33,6 +33,11 @@ def _sos(params) -> np.ndarray:
     return sos
 
 
+def identity_reference(theta_d: float) -> float:
+    """The uncompensated reference (controllers without eq. 15)."""
+    return theta_d
+
+
 class VBPSMCMirror:
     """Mirror of :class:`fltune.control.vbpsmc.VBPSMC` (fl-vb-psmc, vb-psmc*, psmc, pid)."""
 
@@ -145,7 +150,7 @@ class PDSatMirror:
         self.tf = controller.params.derivative_time_constant_s
         self.n_state = 3 if self.tf is None else 4   # err_prev, theta_reset, first, [d]
         self.structure = ("pdsat",) if self.tf is None else ("pdsat", "dfilter")
-        self.compensate = lambda th: th      # PD-sat uses the raw reference
+        self.compensate = identity_reference      # PD-sat uses the raw reference
 
     def param_vector(self) -> np.ndarray:
         p = self.params

@@ -44,9 +44,11 @@ def simulate(model, controller, scenario: Scenario, *, method: str = "auto",
         ``reset(theta)``, ``step(theta_d, theta, strain) -> torque`` (N m), optional ``signals``,
         ``name``, ``params`` (fltune.control controllers).
     scenario : Scenario
-    method : {"auto", "fast", "reference"}
-        "fast": the whole horizon as one compiled CasADi call (only for fltune.control variants);
-        "reference": Python loop; "auto": fast when available.
+    method : {"auto", "compiled", "fast", "reference"}
+        "compiled": the whole scenario as one call of a compiled C loop (fltune.sim.compiled; needs a
+        C compiler and an fltune.control variant); "fast": chunks of the same generated sample
+        function called from Python (CasADi virtual machine without a compiler); "reference":
+        Python loop; "auto": compiled when a compiler is present, else fast, else reference.
     substeps : int or (int, int), optional
         RK4 steps per control period: one number for every period, or ``(free, contact)``; default
         :func:`fltune.sim.dynamics.default_substeps` without / with the obstacles' springs.
@@ -57,8 +59,27 @@ def simulate(model, controller, scenario: Scenario, *, method: str = "auto",
     -------
     SimResult
     """
-    if method not in ("auto", "fast", "reference"):
-        raise InputError(f"must be 'auto', 'fast' or 'reference', got {method!r}", field="method")
+    if method not in ("auto", "compiled", "fast", "reference"):
+        raise InputError(f"must be 'auto', 'compiled', 'fast' or 'reference', got {method!r}",
+                         field="method")
+    if method in ("auto", "compiled"):
+        from .compiled import compiled_available, simulate_compiled
+        from .fast_controllers import mirror_for
+        mirror = mirror_for(controller)
+        if method == "compiled" and mirror is None:
+            raise InputError(f"no compiled loop for controller {getattr(controller, 'name', controller)!r}",
+                             field="method")
+        if method == "compiled" and not compiled_available():
+            raise InputError("needs a C compiler ($CC or gcc on PATH, FLTUNE_SIM_COMPILE not 0); "
+                             "use method='fast'", field="method")
+        if mirror is not None and compiled_available():
+            res = simulate_compiled(model, controller, scenario, mirror, substeps=substeps,
+                                    friction_velocity_rad_s=friction_velocity_rad_s)
+            if res is not None:
+                return res
+            if method == "compiled":
+                raise InputError("the compiled loop could not be built here (compiler failed); "
+                                 "use method='fast'", field="method")
     if method in ("auto", "fast"):
         from .fast_controllers import mirror_for
         mirror = mirror_for(controller)
