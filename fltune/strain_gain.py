@@ -165,14 +165,19 @@ def _vc_peak(case: LoopCase, gain: float, spec: GainSpec) -> float:
     """Peak |v_c| for the reference manoeuvre on the discrete linear closed loop."""
     if not math.isfinite(spec.velocity_limit) or spec.vc_fraction <= 0 or gain == 0:
         return 0.0
-    import control as ct
+    from fltune.design.recursion import forced_response_siso
     T = case.loop.dt
     t, theta_d = manoeuvre(spec.manoeuvre_rad, spec.velocity_limit, spec.accel_limit, T, spec.settle_s)
     cl = case.loop.closed_loop(gain)
-    u = np.zeros((cl.ninputs, len(t)))
-    u[cl.input_index["theta_d"]] = theta_d
-    resp = ct.forced_response(cl, T=t, U=u)
-    vc = resp.outputs[cl.output_index["v_c"]]
+    i, o = cl.input_index["theta_d"], cl.output_index["v_c"]
+    if not cl.dt:       # continuous loop (T = 0): python-control's simulation
+        import control as ct
+        u = np.zeros((cl.ninputs, len(t)))
+        u[i] = theta_d
+        return float(np.max(np.abs(ct.forced_response(cl, T=t, U=u).outputs[o])))
+    # the discrete closed loop from rest, theta_d the only non-zero input (blocked recursion, as dlsim)
+    vc = forced_response_siso(cl.A, np.asarray(cl.B)[:, i], np.asarray(cl.C)[o], float(np.asarray(cl.D)[o, i]),
+                              theta_d)
     return float(np.max(np.abs(vc)))
 
 

@@ -92,12 +92,16 @@ _CACHE: dict = {}
 def _base(params: dict):
     """(model, controller params) of a PARAMS dict, cached per process by the params' identity."""
     from fltune.fileio import canonical_hash
+    hit = _CACHE.get(("base-id", id(params)))  # the same dict object again: skip re-hashing its content
+    if hit is not None and hit[0] is params:
+        return hit[1]
     key = ("base", canonical_hash(params))     # content, not input_hash: an edited file is a new set
     if key not in _CACHE:
         from fltune.model import Model
         from fltune.params import ControllerParams
         model = Model.from_dict(params["model"], source="<params>.model")
         _CACHE[key] = (model, ControllerParams.from_design_dict(params))
+    _CACHE[("base-id", id(params))] = (params, _CACHE[key])
     return _CACHE[key]
 
 
@@ -236,6 +240,8 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
     if not (isinstance(params, dict) and "model" in params and "vbpsmc" in params):
         raise InputError("not a parameter set (needs 'model' and 'vbpsmc'; run fltune design)",
                          source="<params>")
+    for k in [k for k in _CACHE if k[0] == "base-id"]:   # identity hits only within one run
+        del _CACHE[k]
     model, cp = _base(params)
     robot = model.robot
     V = float(cp.velocity_limit_rad_s)

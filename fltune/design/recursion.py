@@ -1,0 +1,60 @@
+"""Forced response of a discrete linear system by a blocked recursion (replaces ``scipy.signal.dlsim``
+in the K_s search; same system, same zero initial state).
+
+For ``x_{k+1} = A x_k + b u_k``, ``y_k = c x_k + d u_k`` (x_0 = 0), blocks of ``m`` samples obey
+``y[k0:k0+m] = O x_{k0} + H u[k0:k0+m]`` and ``x_{k0+m} = A^m x_{k0} + R u[k0:k0+m]`` with the
+observability block ``O = [c A^i]``, the lower-triangular Toeplitz matrix ``H`` of the Markov
+parameters ``h_0 = d, h_j = c A^{j-1} b`` and ``R = [A^{m-1} b ... b]``. The samples of a block are one
+matrix product instead of ``m`` Python-level steps; only the summation order differs from the
+step-by-step recursion (rounding, ~1e-15 relative for a stable loop; tests/test_design_speed.py).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["forced_response_siso"]
+
+
+def forced_response_siso(A, b, c, d: float, u, block: int = 64) -> np.ndarray:
+    """Output ``y`` (one value per sample of ``u``) of the discrete SISO system from rest.
+
+    Parameters
+    ----------
+    A : (n, n) array; b : (n,) input column; c : (n,) output row; d : feedthrough
+    u : (N,) input samples
+    block : samples per block (matrix products of size ``block`` x ``block``)
+    """
+    A = np.asarray(A, dtype=float)
+    b = np.asarray(b, dtype=float).reshape(-1)
+    c = np.asarray(c, dtype=float).reshape(-1)
+    u = np.asarray(u, dtype=float).reshape(-1)
+    n, N = A.shape[0], u.size
+    m = max(1, min(int(block), N))
+    O = np.empty((m, n))
+    R = np.empty((n, m))
+    row = c.copy()
+    col = b.copy()
+    h = np.empty(m)
+    h[0] = d
+    for i in range(m):
+        O[i] = row
+        R[:, m - 1 - i] = col
+        if i + 1 < m:
+            h[i + 1] = row @ b
+        row = row @ A
+        col = A @ col
+    Am = np.linalg.matrix_power(A, m)
+    idx = np.arange(m)
+    lag = idx[:, None] - idx[None, :]
+    H = np.where(lag >= 0, h[np.clip(lag, 0, m - 1)], 0.0)
+    nb = -(-N // m)
+    up = np.zeros(nb * m)
+    up[:N] = u
+    U = up.reshape(nb, m)
+    Y = U @ H.T                                   # the input's own part of every block
+    x = np.zeros(n)
+    for j in range(1, nb):                        # the state carried into block j
+        x = Am @ x + R @ U[j - 1]
+        Y[j] += O @ x
+    return Y.reshape(-1)[:N]

@@ -1,0 +1,83 @@
+"""Design speed-ups give the previous implementation's numbers: the blocked forced-response recursion
+against python-control's ``forced_response`` (scipy ``dlsim``) on the design's own closed loops, and
+K_s with its margins from the whole strain-gain step computed here by the old route."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+RECIPE = Path(__file__).resolve().parents[1] / "recipes" / "paper-al-beam.yaml"
+
+
+def _old_vc_peak(case, gain, spec):
+    """The previous ``fltune.strain_gain._vc_peak`` (python-control forced_response -> scipy dlsim)."""
+    import control as ct
+    from fltune.strain_gain import manoeuvre
+    if not math.isfinite(spec.velocity_limit) or spec.vc_fraction <= 0 or gain == 0:
+        return 0.0
+    t, theta_d = manoeuvre(spec.manoeuvre_rad, spec.velocity_limit, spec.accel_limit, case.loop.dt,
+                           spec.settle_s)
+    cl = case.loop.closed_loop(gain)
+    u = np.zeros((cl.ninputs, len(t)))
+    u[cl.input_index["theta_d"]] = theta_d
+    return float(np.max(np.abs(ct.forced_response(cl, T=t, U=u).outputs[cl.output_index["v_c"]])))
+
+
+def test_blocked_recursion_equals_dlsim_on_random_systems():
+    from scipy import signal
+    from fltune.design.recursion import forced_response_siso
+    rng = np.random.default_rng(3)
+    for n, N, block in ((1, 7, 64), (5, 300, 64), (12, 2001, 50), (8, 129, 1)):
+        A = rng.normal(size=(n, n))
+        A *= 0.97 / max(abs(np.linalg.eigvals(A)))       # stable, non-normal
+        b, c, d = rng.normal(size=n), rng.normal(size=n), float(rng.normal())
+        u = rng.normal(size=N)
+        _, y, _ = signal.dlsim((A, b[:, None], c[None, :], [[d]], 1.0), u)
+        got = forced_response_siso(A, b, c, d, u, block=block)
+        np.testing.assert_allclose(got, y[:, 0], rtol=1e-10, atol=1e-12 * np.max(np.abs(y)))
+
+
+@pytest.fixture(scope="module")
+def old_and_new():
+    import fltune.strain_gain as sgm
+    from fltune.design import design_parameters
+    from fltune.model import build_model
+    from fltune.robot import load_robot
+    model = build_model(load_robot(RECIPE))
+    new = design_parameters(model)
+    new_fn = sgm._vc_peak
+    sgm._vc_peak = _old_vc_peak
+    try:
+        old = design_parameters(model)
+    finally:
+        sgm._vc_peak = new_fn
+    return old, new
+
+
+def _flat(d, prefix=""):
+    """Every number of a nested dict/list, keyed by its path."""
+    out = {}
+    items = d.items() if isinstance(d, dict) else enumerate(d)
+    for k, v in items:
+        if isinstance(v, (dict, list, tuple)):
+            out.update(_flat(v, f"{prefix}{k}."))
+        elif isinstance(v, (int, float)) and not isinstance(v, bool):
+            out[f"{prefix}{k}"] = float(v)
+    return out
+
+
+def test_strain_gain_and_margins_equal_old_route(old_and_new):
+    old, new = old_and_new
+    ks_old, ks_new = old["strain_feedback"]["gain"], new["strain_feedback"]["gain"]
+    assert ks_old != 0.0
+    assert ks_new == pytest.approx(ks_old, rel=1e-9)
+    fo, fn = _flat(old), _flat(new)
+    assert fo.keys() == fn.keys()
+    bad = {k: (fo[k], fn[k]) for k in fo
+           if not (math.isnan(fo[k]) and math.isnan(fn[k])) and fn[k] != pytest.approx(fo[k], rel=1e-9, abs=1e-12)}
+    assert not bad
+    assert any("vc_peak" in k for k in fo)          # the figure the recursion computes is compared
