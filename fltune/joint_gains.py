@@ -71,13 +71,12 @@ def coupling_velocity_peak_ratio(inertia: float, viscous: float, kp: float, ki: 
     >>> round(coupling_velocity_peak_ratio(1.0, 0.0, 0.0, 0.0, 1.0), 4)  # first order: no overshoot
     1.0
     """
-    from scipy import signal
+    from fltune.design.recursion import step_response
 
-    sys = signal.lti([kd, kp, ki], [inertia, kd + viscous, kp, ki])
     poles = np.roots([inertia, kd + viscous, kp, ki])
     slow = float(np.min(np.abs(poles.real[np.abs(poles.real) > 0]))) if np.any(poles.real) else 1.0
     t = np.linspace(0.0, 12.0 / slow, 20001)
-    _, y = signal.step(sys, T=t)
+    y = step_response([kd, kp, ki], [inertia, kd + viscous, kp, ki], t)   # as scipy.signal.step
     return float(np.max(y))
 
 
@@ -104,14 +103,13 @@ def rigid_loop_margins(inertia: float, viscous: float, kp: float, ki: float, kd:
 def _peaks_fast(J, b, kp, ki, kd) -> float:
     """Step-response peak of T_c on a coarser grid (screening; the final figure is
     :func:`coupling_velocity_peak_ratio`)."""
-    from scipy import signal
+    from fltune.design.recursion import step_response
 
     poles = np.roots([J, kd + b, kp, ki])
     if np.any(poles.real >= 0):
         return math.inf
     t = np.linspace(0.0, 12.0 / float(np.min(-poles.real)), 2500)
-    _, y = signal.step(signal.lti([kd, kp, ki], [J, kd + b, kp, ki]), T=t)
-    return float(np.max(y))
+    return float(np.max(step_response([kd, kp, ki], [J, kd + b, kp, ki], t)))   # as scipy.signal.step
 
 
 def pid_constraint_violations(inertia, viscous, kp, ki, kd, *, velocity_tolerance, delay_s,

@@ -41,20 +41,50 @@ def test_blocked_recursion_equals_dlsim_on_random_systems():
         np.testing.assert_allclose(got, y[:, 0], rtol=1e-10, atol=1e-12 * np.max(np.abs(y)))
 
 
+def _old_peak(J, b, kp, ki, kd):
+    """The previous ``fltune.joint_gains._peaks_fast`` (scipy.signal.step)."""
+    from scipy import signal
+    poles = np.roots([J, kd + b, kp, ki])
+    if np.any(poles.real >= 0):
+        return math.inf
+    t = np.linspace(0.0, 12.0 / float(np.min(-poles.real)), 2500)
+    return float(np.max(signal.step(signal.lti([kd, kp, ki], [J, kd + b, kp, ki]), T=t)[1]))
+
+
+def _old_ratio(inertia, viscous, kp, ki, kd):
+    """The previous ``fltune.joint_gains.coupling_velocity_peak_ratio`` (scipy.signal.step)."""
+    from scipy import signal
+    poles = np.roots([inertia, kd + viscous, kp, ki])
+    slow = float(np.min(np.abs(poles.real[np.abs(poles.real) > 0]))) if np.any(poles.real) else 1.0
+    t = np.linspace(0.0, 12.0 / slow, 20001)
+    return float(np.max(signal.step(signal.lti([kd, kp, ki], [inertia, kd + viscous, kp, ki]), T=t)[1]))
+
+
+def test_step_response_equals_scipy_step():
+    from scipy import signal
+    from fltune.design.recursion import step_response
+    for num, den, tf in (([2.0, 30.0, 40.0], [0.1, 2.5, 30.0, 40.0], 3.0), ([1.0], [1.0, 1.0], 8.0),
+                         ([0.5, 1.0], [1.0, 0.4, 4.0], 20.0)):
+        t = np.linspace(0.0, tf, 2500)
+        _, y = signal.step(signal.lti(num, den), T=t)
+        np.testing.assert_allclose(step_response(num, den, t), y, rtol=1e-10, atol=1e-13)
+
+
 @pytest.fixture(scope="module")
 def old_and_new():
+    import fltune.joint_gains as jg
     import fltune.strain_gain as sgm
     from fltune.design import design_parameters
     from fltune.model import build_model
     from fltune.robot import load_robot
     model = build_model(load_robot(RECIPE))
-    new = design_parameters(model)
-    new_fn = sgm._vc_peak
-    sgm._vc_peak = _old_vc_peak
+    saved = sgm._vc_peak, jg._peaks_fast, jg.coupling_velocity_peak_ratio
+    sgm._vc_peak, jg._peaks_fast, jg.coupling_velocity_peak_ratio = _old_vc_peak, _old_peak, _old_ratio
     try:
         old = design_parameters(model)
     finally:
-        sgm._vc_peak = new_fn
+        sgm._vc_peak, jg._peaks_fast, jg.coupling_velocity_peak_ratio = saved
+    new = design_parameters(model)
     return old, new
 
 
@@ -81,3 +111,4 @@ def test_strain_gain_and_margins_equal_old_route(old_and_new):
            if not (math.isnan(fo[k]) and math.isnan(fn[k])) and fn[k] != pytest.approx(fo[k], rel=1e-9, abs=1e-12)}
     assert not bad
     assert any("vc_peak" in k for k in fo)          # the figure the recursion computes is compared
+    assert old["vbpsmc"]["pid_auto"]["velocity_peak_ratio"] > 0     # auto PID ran (its peaks compared)

@@ -58,3 +58,23 @@ def forced_response_siso(A, b, c, d: float, u, block: int = 64) -> np.ndarray:
         x = Am @ x + R @ U[j - 1]
         Y[j] += O @ x
     return Y.reshape(-1)[:N]
+
+
+def step_response(num, den, t) -> np.ndarray:
+    """Unit-step response of the continuous transfer function ``num/den`` on the uniform grid ``t``
+    (from rest), as ``scipy.signal.step``: the same state-space realisation and zero-order-hold
+    discretisation (``expm`` of the augmented matrix), the recursion blocked
+    (:func:`forced_response_siso`) instead of stepped sample by sample."""
+    from scipy import linalg, signal
+    ss = signal.lti(num, den)._as_ss()
+    A, B, C, D = (np.asarray(v, dtype=float) for v in (ss.A, ss.B, ss.C, ss.D))
+    t = np.asarray(t, dtype=float)
+    n = A.shape[0]
+    if t.size < 2 or n == 0:
+        return np.full(t.size, float(D[0, 0]) if D.size else 0.0)
+    dt = t[1] - t[0]
+    M = np.vstack([np.hstack([A * dt, B * dt]), np.zeros((1, n + 1))])
+    E = linalg.expm(M.T)
+    Ad, bd = E[:n, :n].T, E[n:, :n][0]
+    # lsim: x_i = x_{i-1} Ad^T + u bd (row vectors), y_i = x_i C^T + D u with u = 1
+    return forced_response_siso(Ad, bd, C[0], float(D[0, 0]), np.ones(t.size))
