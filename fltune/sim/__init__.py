@@ -1,5 +1,5 @@
-"""Closed-loop simulator of the flexible link (paper eq. 3): CasADi dynamics, scenarios, reference
-loop and compiled fast path. See docs/simulator.md.
+"""Closed-loop simulator of the flexible link (paper eq. 3): CasADi dynamics, scenarios, and three
+loops over the same prepared data (reference, fast path, compiled C loop). See docs/simulator.md.
 
 Importing this package is cheap (casadi is imported inside the functions that need it).
 """

@@ -15,7 +15,9 @@ Per control sample k (period T, instants ``t_k = k T``):
    > 0`` with ``s`` the arc coordinate of the link relative to the stop), ``substeps`` steps sized by
    the stiff contact spring as well (``omega_max h <= 0.1`` free, ``<= 0.2`` with the contact springs).
 
-The reference loop calls the Python controller object and a CasADi plant-step function once per sample.
+The reference loop (reference.py) calls the Python controller object and a CasADi plant-step function
+once per sample; the fast path (fast.py) and the compiled loop (compiled.py) run the same order in
+generated code. All three start from :func:`fltune.sim.prepared.prepare`; this module dispatches.
 """
 
 from __future__ import annotations
