@@ -1,6 +1,6 @@
 """``fltune identify`` through click's CliRunner (budget: < 10 s).
 
-stdout carries data only (YAML or JSON), stderr the summary; -o writes atomically; bad input is
+stdout carries the data (YAML or JSON), stderr the summary; with -o the summary goes to stdout; -o writes atomically; bad input is
 one line on stderr with exit code 2 and no output file.
 """
 
@@ -42,7 +42,8 @@ def test_output_file_and_json(runner, paper_recipe, tmp_path):
     out = tmp_path / "model.yaml"
     res = runner.invoke(main, ["identify", str(paper_recipe), "-o", str(out), "--modes", "5"])
     assert res.exit_code == 0, res.stderr
-    assert res.stdout == ""
+    # the model went to a file: stdout carries the human summary (docs/contracts.md, CLI conventions)
+    assert "f clamped Hz" in res.stdout and "fltune-model/1" not in res.stdout
     assert f"wrote {out}" in res.stderr
     from_file = yaml.safe_load(out.read_text())
     assert from_file["n_modes"] == 5

@@ -51,3 +51,32 @@ def test_every_command_has_help_and_docs_page():
         assert len(res.output.strip().splitlines()) > 3, f"fltune {name} has no real help text"
         assert name in listing
         assert f"fltune {name}" in docs, f"no docs page mentions `fltune {name}`"
+
+
+def _command(name):
+    import importlib
+    return importlib.import_module(COMMANDS[name][0]).command
+
+
+def test_every_command_follows_the_cli_conventions():
+    """docs/contracts.md, "CLI conventions": --json, -o or --out-dir, -q and -v on every command."""
+    for name in COMMANDS:
+        opts = {o for p in _command(name).params for o in getattr(p, "opts", [])}
+        assert "--json" in opts, f"fltune {name} has no --json"
+        assert "-o" in opts or "--out-dir" in opts, f"fltune {name} has neither -o nor --out-dir"
+        assert {"-q", "--quiet", "-v", "--verbose"} <= opts, f"fltune {name} lacks -q/-v"
+        if "--out-dir" in opts:
+            assert "-o" not in opts or name == "verify"
+
+
+def test_every_option_is_documented():
+    """Every option of every command appears in docs/*.md (as a whole word: --out is not --out-dir)."""
+    import re
+    docs = "\n".join(p.read_text(encoding="utf-8") for p in (REPO / "docs").glob("*.md"))
+    missing = []
+    for name in COMMANDS:
+        for p in _command(name).params:
+            for o in getattr(p, "opts", []) + getattr(p, "secondary_opts", []):
+                if o.startswith("-") and not re.search(re.escape(o) + r"(?![\w-])", docs):
+                    missing.append(f"fltune {name} {o}")
+    assert not missing, f"options not documented under docs/: {missing}"

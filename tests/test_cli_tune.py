@@ -20,7 +20,7 @@ def test_tune_default_recipe_writes_every_artefact(tmp_path):
     r = CliRunner().invoke(main, ["tune", "--out", str(out), "--monte-carlo", "0", "--jobs", "1",
                                   "--time-scale", "0.25"], catch_exceptions=False)
     assert r.exit_code in (0, 1), r.output
-    assert "tune summary" in r.stderr and "paper-al-beam" in r.stderr
+    assert "tune summary" in r.stdout and "paper-al-beam" in r.stdout   # the summary on stdout
     summary = json.loads((out / "tune-summary.json").read_text())
     assert summary["robot"] == str(bundled_recipe())
     assert (r.exit_code == 0) == summary["passed"]

@@ -46,9 +46,9 @@ def test_all_contract_keys_and_reload(json_run):
     from fltune.design import load_params
     from fltune.params import ControllerParams
     res, out = json_run
-    assert res.stdout == ""                   # -o given: nothing on stdout
-    assert "band-pass" in res.stderr and "K_s" in res.stderr
     p = json.loads((out / "p.json").read_text())
+    assert json.loads(res.stdout) == p        # --json: the machine-readable result on stdout, too
+    assert "band-pass" in res.stderr and "K_s" in res.stderr
     for key in CONTRACT_KEYS:
         _get(p, key)
     assert p["schema"] == "fltune-params/1"

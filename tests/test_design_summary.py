@@ -33,12 +33,16 @@ def test_tune_summary_json_and_text_agree(comparison, tmp_path):
     from fltune.tune_summary import summary_text, tune_summary
     model = load_model(ROOT / "recipes" / "paper-al-beam.yaml")
     params = comparison.fltune
-    chk = [SimpleNamespace(name="a", passed=True), SimpleNamespace(name="b", passed=False)]
+    chk = [SimpleNamespace(name="a", passed=True, kind="simulation"),
+           SimpleNamespace(name="b", passed=False, kind="linear"),
+           SimpleNamespace(name="c", passed=True, kind="restated")]
     result = SimpleNamespace(passed=False, checks=chk, paper_comparison=[{"claim": "x", "reappeared": True}])
     js, rows = tune_summary(robot=model.robot, path=ROOT / "recipes" / "paper-al-beam.yaml", model=model,
                             params=params, result=result, out=tmp_path, exported=[],
                             timings={"design_s": 1.0}, comparison=comparison.to_dict())
     text = "\n".join(summary_text(rows))
-    assert js["failed_checks"] == ["b"] and "FAILED (1/2 checks)" in text
+    verdict = "FAILED (1 of 2 independent checks failed; 1 design constraint re-checked, all hold)"
+    assert js["failed_checks"] == ["b"] and verdict in text and js["verdict"] == f"verify: {verdict}"
+    assert "True" not in text and "False" not in text and "certified: no" in text   # yes/no
     assert js["gains"]["kp"] == params["vbpsmc"]["kp"] and f"{params['vbpsmc']['kp']:g}" in text
     assert js["gain_comparison"]["recipe"]["kp"] == 150.0

@@ -95,7 +95,7 @@ def test_human_push_and_report_render(params_file, tmp_path):
     r = _run(["verify", str(params_file), "--scenario", "human_push", "--report", str(rep), "--time-scale", TS,
               "--seed", "4"])
     assert r.exit_code in (0, 1), r.output
-    assert "paper comparison" in r.stderr
+    assert "paper comparison" in r.stdout      # the summary is the result: stdout
     hp = json.loads((rep / "metrics.json").read_text())["scenarios"]["human_push"]
     assert set(hp) == {"fl-vb-psmc", "pd-sat"}
     assert hp["fl-vb-psmc"]["max_displacement_rad"] > 0.5        # the large push displaces the arm far

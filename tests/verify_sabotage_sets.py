@@ -134,7 +134,7 @@ def verify(name: str, config: str) -> tuple[int, dict]:
     from click.testing import CliRunner
     from fltune.cli.main import main
     scen, req = CONFIGS[config]
-    args = ["verify", str(params_file(name)), "--json", "--time-scale", TS]
+    args = ["verify", str(params_file(name)), "--json", "--time-scale", TS, "--monte-carlo", "0"]
     for s in scen:
         args += ["--scenario", s]
     for k, v in req.items():

@@ -15,7 +15,14 @@ import click
 from fltune.errors import FltuneError, InfeasibleError, InputError
 
 __all__ = ["handle_errors", "echo_err", "write_output", "ensure_output_dir", "one_line",
-           "EXIT_INTERRUPTED", "MAX_ERROR_CHARS"]
+           "EXIT_INTERRUPTED", "MAX_ERROR_CHARS", "MONTE_CARLO_DEFAULT", "verbosity_options",
+           "verbosity", "yes_no", "echo_detail"]
+
+#: Monte Carlo samples of verify's robustness scenario, the default of BOTH ``fltune verify`` and
+#: ``fltune tune`` (one constant, so the step-by-step path and tune judge the same evidence). Cost: one
+#: short free-motion run each (~0.3-0.6 s on one core at the paper recipe's 1 kHz), on top of the
+#: payload corners; docs/contracts.md, "CLI conventions".
+MONTE_CARLO_DEFAULT = 16
 
 
 #: longest error line printed, characters (an error line is never longer than a screen)
@@ -139,9 +146,47 @@ def handle_errors(func):
     return wrapper
 
 
+def verbosity() -> int:
+    """The command's verbosity: -1 with ``-q``, 0 by default, 1 with ``-v`` (2 with ``-vv``)."""
+    ctx = click.get_current_context(silent=True)
+    return int(ctx.meta.get("fltune.verbosity", 0)) if ctx is not None else 0
+
+
+def _set_verbosity(ctx, param, value):
+    if param.name == "quiet" and value:
+        ctx.meta["fltune.verbosity"] = -1
+    elif param.name == "verbose" and value and ctx.meta.get("fltune.verbosity", 0) >= 0:
+        ctx.meta["fltune.verbosity"] = int(value)
+    return value
+
+
+def verbosity_options(func):
+    """``-q/--quiet`` (no progress, no diagnostics on stderr; errors still print) and ``-v/--verbose``
+    (more detail; repeatable). Not passed to the callback: read them with :func:`verbosity`."""
+    func = click.option("-v", "--verbose", count=True, expose_value=False, is_eager=True,
+                        callback=_set_verbosity,
+                        help="More detail on stderr (repeatable).")(func)
+    func = click.option("-q", "--quiet", is_flag=True, expose_value=False, is_eager=True,
+                        callback=_set_verbosity,
+                        help="No progress and no diagnostics on stderr (errors still print).")(func)
+    return func
+
+
 def echo_err(message: str = "") -> None:
-    """Print a diagnostic line on stderr."""
-    click.echo(message, err=True)
+    """Print a diagnostic line on stderr (silenced by ``-q``)."""
+    if verbosity() >= 0:
+        click.echo(message, err=True)
+
+
+def echo_detail(message: str = "") -> None:
+    """Print a detail line on stderr, only with ``-v``."""
+    if verbosity() >= 1:
+        click.echo(message, err=True)
+
+
+def yes_no(value) -> str:
+    """A boolean as the CLI prints it: ``yes``/``no`` (``n/a`` for None), never True/False."""
+    return "n/a" if value is None else ("yes" if value else "no")
 
 
 def write_output(path, text: str, field: str = "--output") -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from fltune.cli.common import echo_err, handle_errors, write_output
+from fltune.cli.common import echo_err, handle_errors, verbosity_options, write_output
 
 __all__ = ["command"]
 
@@ -13,7 +13,8 @@ __all__ = ["command"]
 @click.argument("model_file", type=click.Path(dir_okay=False))
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
               help="Write the parameter set (YAML, or JSON with --json) to this file.")
-@click.option("--json", "as_json", is_flag=True, help="JSON instead of YAML.")
+@click.option("--json", "as_json", is_flag=True,
+              help="JSON instead of YAML, on stdout (and in the -o file when given).")
 @click.option("--plots", type=click.Path(file_okay=False), default=None,
               help="Write PNG plots (root locus, damping vs K_s, Bode, offset map) to this directory.")
 @click.option("--certified", is_flag=True, help="Restrict K_s to the small-gain certified range.")
@@ -43,6 +44,7 @@ __all__ = ["command"]
                    "(overshoot <= requirements.velocity_tolerance), PM >= 45 deg, GM >= 6 dB with "
                    "the delay [default: keep when the file gives gains, else auto].")
 @click.option("--no-circle", is_flag=True, help="Skip the circle-criterion LMI.")
+@verbosity_options
 @handle_errors
 def command(model_file, output, as_json, plots, certified, filter_order, human_band_hz, band_ratio,
             payload_points, n_modes, delay, damping_floor, vc_fraction, keep_strain_gain, pid_mode,
@@ -50,7 +52,10 @@ def command(model_file, output, as_json, plots, certified, filter_order, human_b
     """Model -> band-pass, strain gain K_s, deflection map, VB-PSMC parameters.
 
     MODEL_FILE is a model file from `fltune identify` or a robot file (identified on the fly).
-    Without -o and --json the YAML goes to stdout; a summary table goes to stderr.
+    Without -o the YAML (JSON with --json) goes to stdout and the summary table to stderr; with -o the
+    set goes to the file and the summary to stdout (--json still prints the JSON on stdout). The set
+    is validated (fltune.params.validate_params) before anything is written: a set design cannot
+    validate is exit 2 with the reason.
     """
     from fltune.design import design
     from fltune.fileio import dump_json, dump_yaml
@@ -62,15 +67,21 @@ def command(model_file, output, as_json, plots, certified, filter_order, human_b
                  damping_floor=damping_floor, vc_fraction=vc_fraction,
                  keep_strain_gain=keep_strain_gain, pid=pid_mode, circle=not no_circle)
     params = res.params
+    from fltune.params import validate_params
+    validate_params(params, source=f"{output or '<stdout>'} (designed from {model_file})")
     text = dump_json(params) if as_json else dump_yaml(params)
     if plots:
         from fltune.design import write_plots
         _guard(lambda: write_plots(res, plots), plots, "--plots")
     if output:
         _guard(lambda: write_output(output, text), output, "--output")
-    else:
+    if as_json or not output:
         click.echo(text, nl=False)
-    echo_err(summary(params))
+    # the summary on stdout when the set went to a file, else on stderr; warnings always on stderr
+    show = click.echo if (output and not as_json) else echo_err
+    show(summary({**params, "warnings": []}))
+    for w in params.get("warnings", []):
+        echo_err(f"  warning: {w}")
 
 
 def _guard(write, path, option: str) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from fltune.cli.common import echo_err, handle_errors
+from fltune.cli.common import echo_err, handle_errors, verbosity_options
 
 _DEFAULT_NAMES = {"yaml": "fltune_params.yaml", "json": "fltune_params.json",
                   "ros2": "fltune_params_ros2.yaml", "c": "fltune_c"}
@@ -60,9 +60,13 @@ def _verification(params_file, params_sha256: str, record_file) -> tuple[dict, s
               help="Verification record (fltune verify --record, or a metrics.json) that judged "
                    "PARAMS.yaml: its SHA-256 must match and verify must have passed (else exit 2); "
                    "the export is then marked verified. Without it: passed false, FLTUNE_VERIFIED 0.")
+@click.option("--json", "as_json", is_flag=True,
+              help="Print what was written as JSON on stdout (files, format, verification block); "
+                   "the export itself then needs -o (or --format c).")
+@verbosity_options
 @handle_errors
 def command(params_file, fmt, output, precision, controller, node, vectors, duration, plant,
-            record_file):
+            record_file, as_json=False):
     """Export PARAMS.yaml for a runtime: flat YAML/JSON (fltune_params: 1), ROS 2 parameters, or C
     (fltune_params.h/.c + the reference runtime fltune_controller.h/.c).
 
@@ -74,11 +78,16 @@ def command(params_file, fmt, output, precision, controller, node, vectors, dura
     from fltune.fileio import atomic_write_text
 
     from fltune.cli.verify import load_judged_params
+    if as_json and output is None and fmt != "c":
+        from fltune.errors import InputError
+        raise InputError(f"--json prints the list of files written: give -o FILE for --format {fmt} "
+                         "(without --json the export goes to stdout)", field="--json")
     params, params_sha256 = load_judged_params(params_file)
     verification, note = _verification(params_file, params_sha256, record_file)
     texts = render_exports(params, (fmt,), precision, controller=controller, node=node,
                            source=str(params_file), verification=verification)
     vec_text = None
+    written: list[str] = []
     if vectors is not None:
         from fltune.export.vectors import make_test_vectors, render_csv
         vs = make_test_vectors(params, controller=controller, duration_s=duration, plant=plant,
@@ -92,15 +101,25 @@ def command(params_file, fmt, output, precision, controller, node, vectors, dura
                              field="--output")
         for rel, text in texts.items():
             atomic_write_text(out_dir / Path(rel).name, text)
-            echo_err(f"wrote {out_dir / Path(rel).name}")
+            written.append(str(out_dir / Path(rel).name))
     else:
         (text,) = texts.values()
         if output is None:
             click.echo(text, nl=False)
         else:
             atomic_write_text(output, text)
-            echo_err(f"wrote {output}")
+            written.append(str(output))
     if vec_text is not None:
         atomic_write_text(vectors, vec_text)
-        echo_err(f"wrote {vectors} ({vs.n} samples; plant: {vs.plant})")
+        written.append(str(vectors))
+    # the human summary (the files written) on stdout: the data went to files; the note on stderr
+    if as_json:
+        from fltune.fileio import dump_json
+        click.echo(dump_json({"format": fmt, "files": written, "verification": verification,
+                              "params": str(params_file)}), nl=False)
+    else:
+        show = click.echo if (output is not None or fmt == "c") else echo_err   # stdout holds the data
+        for path in written:
+            show(f"wrote {path}" + (f" ({vs.n} samples; plant: {vs.plant})"
+                                          if vec_text is not None and path == str(vectors) else ""))
     echo_err(note)

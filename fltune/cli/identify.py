@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import click
 
-from fltune.cli.common import echo_err, handle_errors, write_output
+from fltune.cli.common import echo_err, handle_errors, verbosity_options, write_output
 
 __all__ = ["command", "summary_lines"]
 
@@ -78,6 +78,7 @@ def summary_lines(model) -> list[str]:
 @click.option("--accept-poor-fit", is_flag=True, help="Use a log fit that fails a quality gate "
               "(R^2, confidence interval, physical range; see docs/identification.md) anyway, "
               "with a warning. Without it such a fit is exit 2 and no model is written.")
+@verbosity_options
 @handle_errors
 def command(robot_file, output, as_json, n_modes, strain_log, motor_log, microstrain, plots_dir,
             accept_poor_fit=False):
@@ -116,13 +117,14 @@ def command(robot_file, output, as_json, n_modes, strain_log, motor_log, microst
         return
     if not output:
         click.echo(dump_yaml(data), nl=False)
-    for line in summary_lines(model):
-        echo_err(line)
-    if report is not None:
-        for line in _report_lines(report):
-            echo_err(line)
+    # the human summary: on stdout when the data went to a file (-o), else on stderr beside the data;
+    # warnings always on stderr (docs/contracts.md, "CLI conventions")
+    show = click.echo if output else echo_err
+    lines = summary_lines(model) + (_report_lines(report) if report is not None else [])
+    for line in lines:
+        (echo_err if line.lstrip().startswith("warning:") else show)(line)
     if output:
-        echo_err(f"\nwrote {output}")
+        echo_err(f"wrote {output}")
 
 
 def _refuse_overwriting_inputs(output, *inputs) -> None:

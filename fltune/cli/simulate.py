@@ -10,9 +10,9 @@ import pathlib
 
 import click
 
-from fltune.cli.common import echo_err, handle_errors, write_output
+from fltune.cli.common import handle_errors, verbosity_options, write_output
 
-__all__ = ["command", "MAX_SAMPLE_RATE_HZ", "MAX_ROWS", "MAX_STRAIN_AMPLITUDE"]
+__all__ = ["command", "MAX_SAMPLE_RATE_HZ", "MAX_ROWS", "MAX_STRAIN_AMPLITUDE", "OPTION_RANGES"]
 
 #: Highest --sample-rate accepted, Hz (1 MHz: above any strain-amplifier or drive log rate).
 MAX_SAMPLE_RATE_HZ = 1.0e6
@@ -20,6 +20,16 @@ MAX_SAMPLE_RATE_HZ = 1.0e6
 MAX_ROWS = 2.0e6
 #: Largest --amplitude, m/m: 1 % strain is past the yield strain of any link material.
 MAX_STRAIN_AMPLITUDE = 1.0e-2
+#: Physical ranges of the numeric options (closed intervals, in the option's own unit; the strain
+#: offset and drift after the --microstrain scaling): a value outside is an option-named exit 2 before
+#: any numerics run (``--snr-db 1e300`` would overflow 10**(SNR/10)).
+OPTION_RANGES: dict[str, tuple[float, float, str]] = {
+    "--snr-db": (-40.0, 200.0, "dB (200 dB: noise 1e-10 of the signal's RMS)"),
+    "--offset": (-1.0e-2, 1.0e-2, "m/m (1 % strain is past yield)"),
+    "--drift": (-1.0e-2, 1.0e-2, "m/m per s"),
+    "--t-event": (0.0, 600.0, "s"),
+    "--torque-amplitude": (0.0, 1.0e5, "N m (when joint.peak_torque is not given)"),
+}
 
 
 @click.command(name="simulate")
@@ -69,10 +79,13 @@ MAX_STRAIN_AMPLITUDE = 1.0e-2
               show_default=True, help="With --with-strain: white strain noise, std in m/m.")
 @click.option("--truth", "truth_file", type=click.Path(dir_okay=False), default=None,
               help="Also write the truth the log was generated from (YAML).")
+@click.option("--json", "as_json", is_flag=True,
+              help="Print what was written as JSON on stdout (files, rows, log kind, the truth).")
+@verbosity_options
 @handle_errors
 def command(model_file, kind, output, snr_db, offset, drift, duration, sample_rate, seed,
             excitation, amplitude, t_event, microstrain, torque_amplitude, band, link_removed,
-            engine, with_strain, strain_noise, truth_file):
+            engine, with_strain, strain_noise, truth_file, as_json=False):
     """Synthetic strain or motor log from a robot or model file.
 
     Closed-form truth (fltune.ident.synthetic): a strain ring-down of the clamped-payload modes
@@ -102,6 +115,12 @@ def command(model_file, kind, output, snr_db, offset, drift, duration, sample_ra
                         ("--band", band[1])):
         if value is not None and not math.isfinite(value):
             raise InputError(f"must be a finite number, got {value}", field=name)
+    scale_in = 1e-6 if microstrain else 1.0
+    for name, value in (("--snr-db", snr_db), ("--offset", offset * scale_in), ("--drift", drift * scale_in),
+                        ("--t-event", t_event)):
+        lo, hi, unit = OPTION_RANGES[name]
+        if value is not None and not lo <= value <= hi:
+            raise InputError(f"must be within [{lo:g}, {hi:g}] {unit}, got {value:g}", field=name)
     model = load_model(model_file)
     fs = sample_rate or model.robot.controller.sample_rate_hz
     n_rows = (duration or (4.0 if kind == "strain" else 10.0)) * fs
@@ -138,6 +157,10 @@ def command(model_file, kind, output, snr_db, offset, drift, duration, sample_ra
         if torque_amplitude is not None and not 0.0 < torque_amplitude <= peak:
             raise InputError(f"must be a torque in (0, joint.peak_torque = {peak:g}] N m, got "
                              f"{torque_amplitude}", field="--torque-amplitude")
+        t_hi = OPTION_RANGES["--torque-amplitude"][1]
+        if torque_amplitude is not None and torque_amplitude > t_hi:   # peak_torque absent (inf)
+            raise InputError(f"must be within (0, {t_hi:g}] N m (joint.peak_torque is not given), got "
+                             f"{torque_amplitude:g}", field="--torque-amplitude")
         common = dict(duration_s=duration or 10.0, amplitude_nm=torque_amplitude,
                       f_min_hz=band[0], f_max_hz=band[1], snr_db=snr_db, seed=seed)
         if engine == "sim":
@@ -164,8 +187,14 @@ def command(model_file, kind, output, snr_db, offset, drift, duration, sample_ra
             pathlib.Path(output).unlink(missing_ok=True)   # both files or neither
             raise
     n = len(next(iter(log.columns.values())))
-    echo_err(f"fltune simulate: wrote {output} ({n} rows, {kind} log, SNR {snr_db:g} dB, "
-             f"seed {seed})")
+    if as_json:   # the data went to files: stdout carries the result (docs/contracts.md)
+        from fltune.fileio import dump_json
+        click.echo(dump_json({"output": str(output), "truth_file": str(truth_file) if truth_file else None,
+                              "log": kind, "rows": n, "snr_db": snr_db, "seed": seed, "engine": engine,
+                              "truth": log.truth}), nl=False)
+    else:
+        click.echo(f"fltune simulate: wrote {output} ({n} rows, {kind} log, SNR {snr_db:g} dB, "
+                   f"seed {seed})")
 
 
 def _write(path, text: str, option: str) -> None:

@@ -12,7 +12,7 @@ import time
 
 import click
 
-from fltune.cli.common import echo_err, handle_errors
+from fltune.cli.common import echo_err, handle_errors, verbosity, verbosity_options
 
 
 class SweepProgress:
@@ -60,8 +60,11 @@ class SweepProgress:
 @click.option("--cache-dir", "cache_dir", type=click.Path(file_okay=False), default=None,
               help="Per-point cache (default RESULTS.cache/ beside the output).")
 @click.option("--no-plot", "no_plot", is_flag=True, help="Do not write the PNG.")
+@click.option("--json", "as_json", is_flag=True,
+              help="Print the sweep's result as JSON on stdout (counts, files, failed points).")
+@verbosity_options
 @handle_errors
-def command(sweep_file, output, scheduler, workers, resume, cache_dir, no_plot):
+def command(sweep_file, output, scheduler, workers, resume, cache_dir, no_plot, as_json=False):
     """Sweep a design space: every point of the sweep file's grid (or latin hypercube) through
     identify, design or verify, one result row per point, on Dask distributed.
 
@@ -83,7 +86,7 @@ def command(sweep_file, output, scheduler, workers, resume, cache_dir, no_plot):
     n = len(point_tasks(spec))
     echo_err(f"sweep: {n} points, stage {spec.stage}, on {describe_scheduler(scheduler, workers, n)}; "
              f"cache {cache}")
-    bar = SweepProgress(tty=sys.stderr.isatty())
+    bar = SweepProgress(tty=sys.stderr.isatty()) if verbosity() >= 0 else None
     try:
         result = run_sweep(spec, output, scheduler=scheduler, workers=workers, resume=resume,
                            cache_dir=cache, plot=not no_plot, progress=bar)
@@ -99,7 +102,16 @@ def command(sweep_file, output, scheduler, workers, resume, cache_dir, no_plot):
     verdict = ""
     if spec.stage == "verify":
         verdict = f", {sum(1 for r in result.rows if r.get('passed'))} passed verify"
-    echo_err(f"sweep: {len(result.rows)} points: {c['ok']} ok{verdict}, {c['refused']} refused, "
-             f"{c['failed']} failed")
-    echo_err("results: " + ", ".join(str(p) for p in result.files.values()))
+    # the results went to files: the summary goes to stdout (or the JSON result with --json)
+    if as_json:
+        from fltune.fileio import dump_json
+        click.echo(dump_json({"points": len(result.rows), **c, "cached": result.n_cached,
+                              "passed_verify": (sum(1 for r in result.rows if r.get("passed"))
+                                                if spec.stage == "verify" else None),
+                              "files": {k: str(p) for k, p in result.files.items()},
+                              "exit_code": result.exit_code}), nl=False)
+    else:
+        click.echo(f"sweep: {len(result.rows)} points: {c['ok']} ok{verdict}, {c['refused']} refused, "
+                   f"{c['failed']} failed")
+        click.echo("results: " + ", ".join(str(p) for p in result.files.values()))
     sys.exit(result.exit_code)

@@ -1,28 +1,40 @@
-"""``fltune tune [ROBOT.yaml] [--out DIR]``: identify -> design -> verify -> export in one go.
+"""``fltune tune [ROBOT.yaml] [--out-dir DIR]``: identify -> design -> verify -> export in one go.
 
 With no argument it runs the bundled paper recipe (``fltune/recipes/paper-al-beam.yaml``). Every
-artefact goes into DIR (default ``./fltune-out``): ``model.yaml``, ``params.yaml``, ``verify/``
-(report.html, metrics.json, plots), ``verification.json`` (the verification record of params.yaml),
-``export/`` (every format, marked verified by that record) and ``tune-summary.json``; a summary table
-goes to stderr. Exit 0 when verify passed, 1 when a check failed, 2 on bad input. When verify failed,
-NO export is written (a stale ``export/`` is removed) unless ``--allow-unverified`` is given; the
-exports are then marked ``passed: false`` / ``FLTUNE_VERIFIED 0``. The export set is staged and renamed
-into place as a whole.
+artefact goes into DIR (default ``./fltune-out``; ``--out`` is the older name): ``model.yaml``,
+``params.yaml``, ``verify/`` (report.html, metrics.json, plots), ``verification.json`` (the
+verification record of params.yaml), ``export/`` (every format, marked verified by that record),
+``design/`` (with ``--plots``) and ``tune-summary.json``. The summary table goes to stdout (the JSON
+summary with ``--json``); progress, warnings and the export gate's note go to stderr (``-q`` silences
+them). Exit 0 when verify passed, 1 when a check failed, 2 on bad input, 130 interrupted.
 
-Default run time: a few minutes at most on 2 cores (docs/verify.md, "fltune tune"): design, the four
-scenarios at full length and ``--monte-carlo 16`` samples in-process (``--jobs 1``: a spawned worker
-pays several seconds of imports and CasADi set-up, which only pays off for large Monte Carlo runs).
+The whole set is staged in a hidden sibling of DIR and switched in at the end (an interrupted or
+failed run leaves the earlier run untouched, never a mix of two runs); DIR is tune's own: a non-empty
+DIR that holds no earlier tune run is refused.
+
+Gains: when the robot file gives ``controller.pid``, tune designs with the recipe's gains and with
+fltune's (``--pid auto``), verifies the adopted set fully and the other one with a cheap second pass
+(the nominal scenarios only, no robustness samples), and prints both side by side. The adopted set
+(the recipe's by default, fltune's with ``--pid auto``) is the one written, verified and exported.
+When verify failed, NO export is written (a stale ``export/`` is removed) unless
+``--allow-unverified`` is given; the exports are then marked ``passed: false`` /
+``FLTUNE_VERIFIED 0``.
+
+Default run time: about a minute on 2 cores (docs/verify.md, "fltune tune"): two designs, the four
+scenarios at full length with ``--monte-carlo 16`` samples, the second set's nominal scenarios,
+in-process (``--jobs 1``: a spawned worker pays several seconds of imports and CasADi set-up, which only
+pays off for large Monte Carlo runs).
 """
 
 from __future__ import annotations
 
 import sys
-import time
 from pathlib import Path
 
 import click
 
-from fltune.cli.common import echo_err, ensure_output_dir, handle_errors
+from fltune.cli.common import (MONTE_CARLO_DEFAULT, echo_err, handle_errors, verbosity,
+                               verbosity_options)
 
 DEFAULT_RECIPE = "paper-al-beam.yaml"
 
@@ -35,10 +47,11 @@ def bundled_recipe() -> Path:
 
 @click.command("tune")
 @click.argument("robot_file", metavar="[ROBOT.yaml]", required=False, type=click.Path(dir_okay=False))
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="fltune-out", show_default=True,
-              help="Directory for every artefact.")
-@click.option("--monte-carlo", "monte_carlo", type=click.IntRange(min=0), default=16, show_default=True,
-              help="Monte Carlo samples in verify's robustness scenario.")
+@click.option("--out-dir", "--out", "out_dir", type=click.Path(file_okay=False), default="fltune-out",
+              show_default=True, help="Directory for every artefact (--out: the older name).")
+@click.option("--monte-carlo", "monte_carlo", type=click.IntRange(min=0), default=MONTE_CARLO_DEFAULT,
+              show_default=True,
+              help="Monte Carlo samples in verify's robustness scenario (the same default as fltune verify).")
 @click.option("--jobs", type=click.IntRange(min=1), default=1, show_default=True,
               help="Worker processes for the verify simulations (each pays a few seconds of start-up; "
                    "worth it for a large --monte-carlo); a local Dask cluster of that many workers.")
@@ -55,105 +68,217 @@ def bundled_recipe() -> Path:
                    "FLTUNE_VERIFIED 0: the C header then builds only with -DFLTUNE_ALLOW_UNVERIFIED).")
 @click.option("--time-scale", type=click.FloatRange(min=0.05, max=10.0), default=1.0, show_default=True,
               help="Scale verify's hold/contact/recovery durations.")
+@click.option("--json", "as_json", is_flag=True,
+              help="Print the summary as JSON (tune-summary.json) on stdout instead of the table.")
+@click.option("--plots", is_flag=True,
+              help="Also write the design plots (PNG: root locus, damping vs K_s, Bode, ...) into DIR/design.")
+@click.option("--certified", is_flag=True, help="Restrict K_s to the small-gain certified range (design).")
+@click.option("--keep-strain-gain", is_flag=True,
+              help="Use the robot file's controller.strain_gain as given (checked, not optimised).")
+@click.option("--pid", "pid_mode", type=click.Choice(["keep", "auto"]), default=None,
+              help="Joint gains adopted: keep the robot file's controller.pid, or auto (fltune's, "
+                   "which hold V) [default: keep when the file gives gains, else auto].")
+@click.option("--require", "require", multiple=True, metavar="KEY=VALUE",
+              help="Override a verify requirement (docs/verify.md keys), e.g. --require tip_error_m=0.001; "
+                   "VALUE 'null' disables the check.")
+@verbosity_options
 @handle_errors
 def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, allow_unverified, time_scale,
-            scheduler="local"):
+            scheduler="local", as_json=False, plots=False, certified=False, keep_strain_gain=False,
+            pid_mode=None, require=()):
     """Robot description -> model -> FL-VB-PSMC parameters -> verification -> firmware exports.
 
-    Without ROBOT.yaml the bundled paper recipe (paper-al-beam) is used.
+    Without ROBOT.yaml the bundled paper recipe (paper-al-beam) is used. With a recipe that gives
+    controller.pid, the recipe's gains and fltune's are shown side by side, each with its verify
+    verdict; --pid auto adopts fltune's.
     """
-    from fltune.cli.verify import Progress, summary_lines, write_record
-    from fltune.design import design_parameters
-    from fltune.fileio import atomic_write_text, dump_json, dump_yaml
-    from fltune.verify.record import RECORD_FILE, sha256_hex
-    from fltune.model import build_model
-    from fltune.robot import load_robot
-    from fltune.verify import run_verify
+    from fltune.cli.progress import StepProgress
+    from fltune.cli.verify import parse_requirements
+    from fltune.errors import InputError
 
     if strict and allow_unverified:
-        from fltune.errors import InputError
         raise InputError("--strict and --allow-unverified contradict each other; give one",
                          field="--allow-unverified")
+    overrides = parse_requirements(require)
     path = Path(robot_file) if robot_file else bundled_recipe()
     out = Path(out_dir)
-    ensure_output_dir(out, "--out")
-    t0 = time.perf_counter()
-    timings = {}
-    robot = load_robot(path)
-    echo_err(f"tune: {robot.name or path.name} ({path})")
-    model = build_model(robot, n_modes=modes)
-    t1 = time.perf_counter()
-    timings["identify_s"] = t1 - t0
-    params = design_parameters(model)
-    t2 = time.perf_counter()
-    timings["design_s"] = t2 - t1
-    # write model and params only after both succeeded (no half-written run on bad input)
-    atomic_write_text(out / "model.yaml", dump_yaml(model.to_dict()))
-    params_bytes = dump_yaml(params).encode("utf-8")
-    atomic_write_text(out / "params.yaml", params_bytes.decode("utf-8"))
-    bar = Progress(enabled=sys.stderr.isatty())
+    stage = stage_dir(out, path)
+    try:
+        progress = StepProgress("tune", enabled=verbosity() >= 0, verbose=verbosity() >= 1)
+        passed = _run(path, out, stage, progress, overrides, as_json=as_json, monte_carlo=monte_carlo,
+                      jobs=jobs, seed=seed, modes=modes, allow_unverified=allow_unverified,
+                      time_scale=time_scale, scheduler=scheduler, plots=plots,
+                      design_options={"certified": certified, "keep_strain_gain": keep_strain_gain,
+                                      "pid": pid_mode})
+        switch_in(stage, out)
+    finally:
+        import shutil
+        shutil.rmtree(stage, ignore_errors=True)
+    sys.exit(0 if passed else 1)
+
+
+def _designs(model, options: dict, progress):
+    """(adopted DesignResult, adopted name, the other set's params or None).
+
+    The recipe's gains are adopted unless ``--pid auto`` (or the file gives no controller.pid)."""
+    from fltune.design import design, design_parameters
+
+    has_pid = model.robot.controller.pid is not None
+    mode = options.get("pid") or ("keep" if has_pid else "auto")
+    adopted_name = "recipe" if mode == "keep" else "fltune"
+    with progress.step("design", f"{'recipe' if mode == 'keep' else 'fltune (auto)'} gains"):
+        res = design(model, **{**options, "pid": mode})
+    other = None
+    if has_pid:
+        other_mode = "auto" if mode == "keep" else "keep"
+        with progress.step("design (other gains)",
+                           f"{'fltune (auto)' if other_mode == 'auto' else 'recipe'} gains, for the side-by-side"):
+            other = design_parameters(model, **{**options, "pid": other_mode})
+    return res, adopted_name, other
+
+
+def _run(path, out, stage, progress, overrides, *, as_json, monte_carlo, jobs, seed, modes,
+         allow_unverified, time_scale, scheduler, plots, design_options) -> bool:
+    """The pipeline into ``stage``; prints the summary; returns whether verify passed."""
+    from fltune.cli.verify import write_record
+    from fltune.design.compare import GainComparison
+    from fltune.fileio import atomic_write_text, dump_json, dump_yaml
+    from fltune.model import build_model
+    from fltune.params import validate_params
+    from fltune.robot import load_robot
     from fltune.scale.engine import use_scheduler
+    from fltune.tune_summary import (NOMINAL_SCENARIOS, gains_table, nominal_checks_of, summary_text,
+                                     tune_summary)
+    from fltune.verify import run_verify
+    from fltune.verify.checks import verdict_line
+    from fltune.verify.record import RECORD_FILE, sha256_hex
+
+    with progress.step("identify"):
+        robot = load_robot(path)
+        model = build_model(robot, n_modes=modes)
+    progress.line(f"{robot.name or path.name} ({path})")
+    res, adopted, other = _designs(model, design_options, progress)
+    params = res.params
+    validate_params(params, source=f"{out / 'params.yaml'} (designed)")
+    atomic_write_text(stage / "model.yaml", dump_yaml(model.to_dict()))
+    params_bytes = dump_yaml(params).encode("utf-8")
+    atomic_write_text(stage / "params.yaml", params_bytes.decode("utf-8"))
+    if plots:
+        from fltune.design import write_plots
+        with progress.step("design plots"):
+            write_plots(res, stage / "design")
+    verify_kw = dict(seed=seed, time_scale=time_scale, requirements=overrides, jobs=jobs)
     with use_scheduler(scheduler):
-        result = run_verify(params, monte_carlo=monte_carlo, jobs=jobs, seed=seed, report_dir=out / "verify",
-                            progress=bar, time_scale=time_scale)
-    t3 = time.perf_counter()
-    timings["verify_s"] = t3 - t2
-    record, record_bytes = write_record(result, sha256_hex(params_bytes), params_file="params.yaml",
-                                        record_path=out / RECORD_FILE, report_dir=out / "verify",
-                                        field="--out")
-    exported, gate_note = export_stage(params, params_bytes, record, record_bytes, out / "export",
-                                       allow_unverified=allow_unverified)
-    t4 = time.perf_counter()
-    timings["export_s"] = t4 - t3
+        with progress.step("verify", f"{adopted} gains; {monte_carlo} Monte Carlo samples"):
+            result = run_verify(params, monte_carlo=monte_carlo, report_dir=stage / "verify",
+                                progress=progress, **verify_kw)
+        other_result = None
+        if other is not None:
+            with progress.step("verify (other gains)", f"{'fltune' if adopted == 'recipe' else 'recipe'} "
+                                                       "gains, nominal scenarios only"):
+                other_result = run_verify(other, scenarios=list(NOMINAL_SCENARIOS), monte_carlo=0,
+                                          progress=progress, **verify_kw)
+    with progress.step("export"):
+        record, record_bytes = write_record(result, sha256_hex(params_bytes), params_file="params.yaml",
+                                            overrides=overrides, record_path=stage / RECORD_FILE,
+                                            report_dir=stage / "verify", field="--out-dir")
+        exported, gate_note = export_stage(params, params_bytes, record, record_bytes, stage / "export",
+                                           allow_unverified=allow_unverified, shown_dir=out / "export")
+    comparison = None
+    if other is not None:
+        nominal = nominal_checks_of(result.checks)
+        sides = {adopted: (params, verdict_line(nominal), verdict_line(result.checks, result.passed),
+                           all(c.passed for c in nominal)),
+                 ("fltune" if adopted == "recipe" else "recipe"):
+                     (other, other_result.verdict, None, other_result.passed)}
+        cmp = GainComparison(recipe=sides["recipe"][0], fltune=sides["fltune"][0])
+        comparison = cmp.to_dict({k: v[3] for k, v in sides.items()})
+        for k, (_, nominal_line, full_line, _) in sides.items():
+            comparison[k]["verdict_nominal"] = nominal_line
+            comparison[k]["verdict_full"] = full_line
+        comparison["adopted"] = adopted
+        comparison["second_pass_scenarios"] = list(NOMINAL_SCENARIOS)
+    timings = {k: v for k, v in progress.timings.items()}
+    summary, rows = tune_summary(robot=robot, path=path, model=model, params=params, result=result,
+                                 out=out, exported=[p.relative_to(stage) for p in exported],
+                                 timings=timings, comparison=comparison, record=record,
+                                 adopted=adopted, gate_note=gate_note)
+    atomic_write_text(stage / "tune-summary.json", dump_json(summary))
     for w in result.warnings:
         echo_err(f"warning: {w}")
-    for line in summary_lines(result):
-        echo_err(line)
-    sf, vb, fl = params["strain_feedback"], params["vbpsmc"], params["filter"]
-    rows = [
-        ("robot", robot.name or path.name),
-        ("first clamped mode", f"{model.basis[0].frequency_hz:.3f} Hz"),
-        ("PID kp / ki / kd", f"{vb['kp']:g} / {vb['ki']:g} / {vb['kd']:g}"),
-        ("F / V / H", f"{vb['torque_limit']:g} N m / {vb['velocity_limit']:g} rad/s / {vb['time_constant']:g} s"),
-        ("band-pass", f"{fl['low_hz']:.3f}-{fl['high_hz']:.3f} Hz (order {fl['order']})"),
-        ("K_s", f"{sf['gain']:.6g} (zeta1 {sf['damping_ratio_open']:.4f} -> {sf['damping_ratio']:.4f}, "
-                f"small-gain certified: {sf['certified']})"),
-        ("verify", f"{'PASSED' if result.passed else 'FAILED'} "
-                   f"({sum(c.passed for c in result.checks)}/{len(result.checks)} checks)"),
-        ("paper claims reappeared", f"{sum(1 for e in result.paper_comparison if e['reappeared'])}/"
-                                    f"{sum(1 for e in result.paper_comparison if e['reappeared'] is not None)}"),
-        ("model", str(out / "model.yaml")),
-        ("parameters", str(out / "params.yaml")),
-        ("report", str(out / "verify" / "report.html")),
-        ("verification record", str(out / RECORD_FILE)),
-        ("exports", (f"{len(exported)} files in {out / 'export'}"
-                     f"{'' if record['passed'] else ' (UNVERIFIED: FLTUNE_VERIFIED 0)'}")
-         if exported else "none (verify failed; --allow-unverified writes them marked unverified)"),
-        ("time", " ".join(f"{k[:-2]} {v:.1f}s" for k, v in timings.items())),
-    ]
-    summary = {"robot": str(path), "passed": result.passed, "artefacts": {
-        "model": "model.yaml", "params": "params.yaml", "report": "verify/report.html",
-        "metrics": "verify/metrics.json", "verification_record": RECORD_FILE,
-        "exports": [str(p.relative_to(out)) for p in exported]},
-        "exports_verified": bool(exported) and bool(record["passed"]),
-        "failed_checks": [c.name for c in result.checks if not c.passed],
-        "paper_comparison": [{"claim": e["claim"], "reappeared": e["reappeared"]} for e in result.paper_comparison]}
-    atomic_write_text(out / "tune-summary.json", dump_json(summary))
-    echo_err("")
-    echo_err("tune summary")
-    w = max(len(k) for k, _ in rows)
-    for k, v in rows:
-        echo_err(f"  {k:<{w}}  {v}")
-    if not result.passed:
-        echo_err("verify FAILED: do not flash these parameters before the failed checks are understood "
-                 "(see the report)")
+    if as_json:
+        click.echo(dump_json(summary), nl=False)
+    else:
+        lines = summary_text(rows)
+        if comparison is not None:
+            lines += [""] + gains_table(comparison, adopted)
+        for line in lines:
+            click.echo(line)
+        if not result.passed:
+            click.echo("verify FAILED: do not flash these parameters before the failed checks are "
+                       "understood (see the report)")
     if gate_note:
         echo_err(gate_note)
-    sys.exit(0 if result.passed else 1)
+    return bool(result.passed)
+
+
+def stage_dir(out: Path, robot_path: Path) -> Path:
+    """A fresh hidden sibling of ``out`` to stage the run in (InputError when ``out`` cannot be tune's).
+
+    ``out`` must be new, empty, or an earlier tune run (it holds ``tune-summary.json``, ``params.yaml``
+    or ``model.yaml``); it must not be (or contain) the working directory or the robot file: the
+    switch-in replaces it as a whole.
+    """
+    import os
+    import tempfile
+
+    from fltune.errors import InputError
+
+    if out.exists() and not out.is_dir():
+        raise InputError("must be a directory, got a file", field="--out-dir", source=str(out))
+    absolute = Path(os.path.abspath(out))
+    for inside, what in ((Path.cwd(), "the working directory"),
+                         (Path(os.path.abspath(robot_path)), f"the robot file {robot_path}")):
+        if inside == absolute or absolute in inside.parents:
+            raise InputError(f"contains {what}: tune replaces its output directory as a whole; "
+                             "choose another --out-dir", field="--out-dir", source=str(out))
+    if out.is_dir() and any(out.iterdir()) and not any(
+            (out / name).exists() for name in ("tune-summary.json", "params.yaml", "model.yaml")):
+        raise InputError("is not empty and holds no earlier tune run: tune replaces its output "
+                         "directory as a whole; choose a new or empty --out-dir",
+                         field="--out-dir", source=str(out))
+    try:
+        absolute.parent.mkdir(parents=True, exist_ok=True)
+        return Path(tempfile.mkdtemp(prefix=f".{absolute.name}.tune-", dir=absolute.parent))
+    except OSError as exc:
+        raise InputError(f"cannot write into this directory ({exc.strerror or exc})",
+                         field="--out-dir", source=str(out)) from None
+
+
+def switch_in(stage: Path, out: Path) -> None:
+    """Replace ``out`` by ``stage`` as a whole (two renames, SIGINT/SIGTERM held off in between)."""
+    import os
+    import shutil
+    import signal
+    import tempfile
+
+    absolute = Path(os.path.abspath(out))
+    masked = {signal.SIGINT, signal.SIGTERM}
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, masked)
+    old = None
+    try:
+        if absolute.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{absolute.name}.old-", dir=absolute.parent))
+            os.rename(absolute, old / absolute.name)
+        os.rename(stage, absolute)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
 
 
 def export_stage(params: dict, params_bytes: bytes, record: dict, record_bytes: bytes, export_dir,
-                 *, allow_unverified: bool = False) -> tuple[list[Path], str]:
+                 *, allow_unverified: bool = False, shown_dir=None) -> tuple[list[Path], str]:
     """Tune's export gate: the export set of ``params`` verified by ``record``, or none.
 
     Parameters
@@ -168,6 +293,8 @@ def export_stage(params: dict, params_bytes: bytes, record: dict, record_bytes: 
         ``DIR/export``: replaced as a whole (staged, then renamed).
     allow_unverified : bool
         Write the set even when the record did not pass (marked ``passed: false``).
+    shown_dir : path, optional
+        The directory named in the note (the final place when ``export_dir`` is staged).
 
     Returns
     -------
@@ -184,7 +311,7 @@ def export_stage(params: dict, params_bytes: bytes, record: dict, record_bytes: 
     if allow_unverified:
         files = write_export_set(params, export_dir, source="params.yaml", verification=block)
         return files, (f"tune: verify failed ({n_fail} of {n_all} checks): exports written UNVERIFIED "
-                       f"(--allow-unverified; passed: false, FLTUNE_VERIFIED 0) in {export_dir}")
+                       f"(--allow-unverified; passed: false, FLTUNE_VERIFIED 0) in {shown_dir or export_dir}")
     stale = remove_export_set(export_dir)
     return [], (f"tune: verify failed ({n_fail} of {n_all} checks): NO export written"
                 f"{f' (removed {len(stale)} stale export files)' if stale else ''}; "

@@ -10,7 +10,8 @@ import sys
 
 import click
 
-from fltune.cli.common import echo_err, handle_errors, ensure_output_dir
+from fltune.cli.common import (MONTE_CARLO_DEFAULT, echo_err, handle_errors, ensure_output_dir,
+                               verbosity, verbosity_options, yes_no)
 
 SCENARIOS = ("free_motion", "collision", "human_push", "robustness")
 
@@ -61,18 +62,30 @@ def summary_lines(result) -> list[str]:
     """Readable summary: checks and the paper comparison (for stderr)."""
     lines = [f"{'check':<52} {'value':>12} {'':>2} {'limit':>12}  result"]
     for c in result.checks:
-        lines.append(f"{c.name:<52} {c.value:>12.5g} {c.comparison:>2} {c.limit:>12.5g}  "
+        if c.comparison == "is":   # a boolean check: yes/no, never 1/0 or True/False
+            value, limit = yes_no(c.value == 1.0), yes_no(c.limit == 1.0)
+        else:
+            value, limit = f"{c.value:.5g}", f"{c.limit:.5g}"
+        lines.append(f"{c.name:<52} {value:>12} {c.comparison:>2} {limit:>12}  "
                      f"{'pass' if c.passed else 'FAIL'}")
     lines.append("")
     lines.append("paper comparison:")
     for e in result.paper_comparison:
-        tag = {None: "not run", True: "yes", False: "NO"}[e["reappeared"]]
+        tag = claim_tag(e)
         lines.append(f"  [{tag:>7}] {e['claim']}")
         if e["observed"] and e["reappeared"] is not None:
             lines.append(f"            {e['observed']}")
     lines.append("")
     lines.append(result.verdict)   # independent checks and re-checked design constraints counted apart
     return lines
+
+
+def claim_tag(entry: dict) -> str:
+    """A paper claim's tag: ``yes``/``NO`` when judged, ``n/a`` when it does not apply to this set
+    (``applicable: false``), ``not run`` when its scenario did not run."""
+    if entry.get("reappeared") is not None:
+        return "yes" if entry["reappeared"] else "NO"
+    return "n/a" if entry.get("applicable") is False else "not run"
 
 
 def load_judged_params(path) -> tuple[dict, str]:
@@ -87,7 +100,10 @@ def load_judged_params(path) -> tuple[dict, str]:
     from fltune.errors import InputError
     from fltune.params import load_params
 
+    from fltune.fileio import MAX_YAML_BYTES, check_input_file
+
     def digest():
+        check_input_file(path, MAX_YAML_BYTES, "parameter set")   # never read a FIFO or a device
         try:
             return hashlib.sha256(Path(path).read_bytes()).hexdigest()
         except FileNotFoundError:
@@ -126,14 +142,17 @@ def write_record(result, params_sha256: str, *, params_file: str, overrides: dic
 @click.argument("params_file", metavar="PARAMS.yaml", type=click.Path(dir_okay=False))
 @click.option("--scenario", "scenarios", multiple=True, type=click.Choice(SCENARIOS),
               help="Run only these scenarios (repeatable; default: all).")
-@click.option("--report", "report_dir", type=click.Path(file_okay=False),
-              help="Write report.html, metrics.json and PNG plots into this directory.")
+@click.option("--out-dir", "--report", "report_dir", type=click.Path(file_okay=False),
+              help="Write report.html, metrics.json and PNG plots into this directory (--report: "
+                   "the older name).")
 @click.option("--record", "record_file", type=click.Path(dir_okay=False), default=None,
               help="Write the verification record (JSON, fltune-verification/1: SHA-256 of PARAMS, "
                    "verdict, checks) to this file, for fltune export --verified-by.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON on stdout.")
-@click.option("--monte-carlo", "monte_carlo", type=click.IntRange(min=0), default=0, show_default=True,
-              help="Monte Carlo samples in the robustness scenario (0: payload corners only).")
+@click.option("--monte-carlo", "monte_carlo", type=click.IntRange(min=0), default=MONTE_CARLO_DEFAULT,
+              show_default=True,
+              help="Monte Carlo samples in the robustness scenario, beside the payload corners (0: the "
+                   "corners only; the same default as fltune tune).")
 @click.option("--jobs", type=click.IntRange(min=1), default=1, show_default=True,
               help="Worker processes for the simulations (a local Dask cluster of that many workers).")
 @click.option("--scheduler", default="local", show_default=True, metavar="local|ADDRESS",
@@ -146,16 +165,24 @@ def write_record(result, params_sha256: str, *, params_file: str, overrides: dic
 @click.option("--require", "require", multiple=True, metavar="KEY=VALUE",
               help="Override a requirement (docs/verify.md keys), e.g. --require tip_error_m=0.001; "
                    "VALUE 'null' disables the check.")
+@click.option("-o", "--output", "output", type=click.Path(dir_okay=False), default=None,
+              help="Write the result as JSON (the --json document) to this file; the summary then goes "
+                   "to stdout.")
+@verbosity_options
 @handle_errors
 def command(params_file, scenarios, report_dir, record_file, as_json, monte_carlo, jobs, seed, time_scale,
-            require, scheduler="local"):
+            require, scheduler="local", output=None):
     """Verify a parameter set: discrete closed-loop poles and margins, the paper's free-motion,
     collision and human-push experiments and robustness in nonlinear simulation; pass/fail checks.
 
-    Exit code 0 when every check passes, 1 when any fails, 2 on bad input.
+    The summary (checks, paper comparison, verdict) goes to stdout, or the JSON result with --json;
+    warnings and progress go to stderr (-q silences them).
+    Exit code 0 when every check passes, 1 when any fails, 2 on bad input, 130 interrupted.
     """
     from pathlib import Path
 
+    from fltune.cli.common import write_output
+    from fltune.cli.progress import StepProgress
     from fltune.fileio import dump_json
     from fltune.verify import run_verify
 
@@ -168,7 +195,9 @@ def command(params_file, scenarios, report_dir, record_file, as_json, monte_carl
             from fltune.errors import InputError
             raise InputError("must be a file, got a directory", field="--record", source=str(record_file))
         ensure_output_dir(Path(record_file).parent, "--record")
-    bar = Progress(enabled=(not as_json) and sys.stderr.isatty())
+    if output:
+        ensure_output_dir(Path(output).parent, "--output")
+    bar = StepProgress("verify", enabled=verbosity() >= 0, verbose=verbosity() >= 1)
     from fltune.scale.engine import use_scheduler
     with use_scheduler(scheduler):
         result = run_verify(params, scenarios=list(scenarios) or None, monte_carlo=monte_carlo, jobs=jobs,
@@ -177,15 +206,19 @@ def command(params_file, scenarios, report_dir, record_file, as_json, monte_carl
     if record_file or report_dir:
         write_record(result, params_sha256, params_file=params_file, overrides=overrides,
                      record_path=record_file, report_dir=report_dir)
+    if output:
+        write_output(output, dump_json(result.to_dict()), field="--output")
+    for w in result.warnings:
+        echo_err(f"warning: {w}")
     if as_json:
         click.echo(dump_json(result.to_dict()), nl=False)
     else:
-        for w in result.warnings:
-            echo_err(f"warning: {w}")
         for line in summary_lines(result):
-            echo_err(line)
+            click.echo(line)
         if report_dir:
-            echo_err(f"report: {report_dir}/report.html")
+            click.echo(f"report: {Path(report_dir) / 'report.html'}")
         if record_file:
-            echo_err(f"record: {record_file} (params sha256 {params_sha256})")
+            click.echo(f"record: {record_file} (params sha256 {params_sha256})")
+        if output:
+            click.echo(f"result: {output}")
     sys.exit(0 if result.passed else 1)

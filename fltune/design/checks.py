@@ -119,7 +119,9 @@ def global_checks(model, ps, g, md, F: float, V: float, H: float) -> tuple[dict,
                         f"not the joint. Raise kd (--pid auto chooses gains that hold V), or lower V to "
                         f"{V / ratio:.3g} rad/s for a joint-speed bound of {V:g} rad/s")
     if f1 and w_rigid / (2 * math.pi) > min(f1) / 2:
+        i1 = min(range(len(f1)), key=f1.__getitem__)   # the payload of the lowest first mode (named)
         warnings.append(f"joint bandwidth ~{w_rigid / (2 * math.pi):.3g} Hz is not well below the first "
-                        f"flexible mode {min(f1):.3g} Hz (want a factor >= 2)")
+                        f"flexible mode {f1[i1]:.3g} Hz at payload {pds[i1].payload_mass:g} kg, the lowest "
+                        f"over payload.mass_range (want a factor >= 2)")
 
     return checks, warnings
