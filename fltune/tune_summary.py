@@ -69,7 +69,8 @@ def tune_summary(*, robot, path, model, params, result, out, exported, timings,
     nominal_payload = robot.payload.mass_kg if getattr(robot, "payload", None) is not None else None
     mode_label = "first clamped mode" + (f" (nominal payload {nominal_payload:g} kg)"
                                          if nominal_payload is not None else "")
-    pid_from = vb.get("pid_source", vb.get("pid_mode", "keep"))
+    pid_from = str(vb.get("pid_source", vb.get("pid_mode", "keep")))
+    pid_from = "auto" if pid_from.startswith("auto") else pid_from   # the rule in full: the JSON
     rows = [
         ("robot", robot.name or Path(path).name),
         (mode_label, f"{model.basis[0].frequency_hz:.3f} Hz"),

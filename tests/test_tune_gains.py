@@ -128,9 +128,9 @@ def test_sigint_mid_tune_exits_130_and_keeps_the_earlier_run(tmp_path):
     deadline = time.monotonic() + 240
     for line in proc.stderr:                 # wait until the first verify runs (design wrote params)
         seen.append(line)
-        if line.startswith("tune: verify (") or time.monotonic() > deadline:
+        if line.startswith("tune: verify ...") or time.monotonic() > deadline:
             break
-    assert any(ln.startswith("tune: verify (") for ln in seen), "".join(seen)
+    assert any(ln.startswith("tune: verify ...") for ln in seen), "".join(seen)
     proc.send_signal(signal.SIGINT)
     rest_out, rest_err = proc.communicate(timeout=120)
     assert proc.returncode == 130, "".join(seen) + rest_err

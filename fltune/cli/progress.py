@@ -84,7 +84,7 @@ class StepProgress:
     def step(self, name: str, detail: str = ""):
         """Report ``name`` as it starts and as it ends, with its wall time (kept in ``timings``)."""
         t0 = self.clock()
-        self.line(f"{name}{f' ({detail})' if detail else ''} ...")
+        self.line(f"{name} ...{f' ({detail})' if detail else ''}")
         try:
             yield self
         finally:
