@@ -97,6 +97,7 @@ def test_verify_summary_on_stdout_progress_on_stderr(params_file, tmp_path):
               "--out-dir", rep])
     assert r.exit_code in (0, 1), r.output
     assert "verify: 0/" in r.stderr and "simulations done" in r.stderr   # CliRunner is not a TTY
+    assert "verify: checks and scenarios ..." in r.stderr and "verify: checks and scenarios done (" in r.stderr
     assert r.stdout.splitlines()[-1].startswith("report: ")
     assert "//" not in r.stdout and (tmp_path / "rep" / "report.html").is_file()
     verdict = [ln for ln in r.stdout.splitlines() if ln.startswith("verify: ")]
@@ -145,6 +146,7 @@ def test_design_output_file_puts_summary_on_stdout_and_warnings_on_stderr(tmp_pa
     assert r.exit_code == 0, r.output
     assert "band-pass" in r.stdout and "warning" not in r.stdout
     assert "controller.strain_gain K_s = 3500" in r.stderr
+    assert "design: design ..." in r.stderr and "design: design done (" in r.stderr   # step + time
     assert yaml.safe_load(out.read_text())["schema"] == "fltune-params/1"
 
 

@@ -199,7 +199,8 @@ def command(params_file, scenarios, report_dir, record_file, as_json, monte_carl
         ensure_output_dir(Path(output).parent, "--output")
     bar = StepProgress("verify", enabled=verbosity() >= 0, verbose=verbosity() >= 1)
     from fltune.scale.engine import use_scheduler
-    with use_scheduler(scheduler):
+    with use_scheduler(scheduler), bar.step("checks and scenarios",
+                                            f"{monte_carlo} Monte Carlo samples{'; report' if report_dir else ''}"):
         result = run_verify(params, scenarios=list(scenarios) or None, monte_carlo=monte_carlo, jobs=jobs,
                             seed=seed, report_dir=report_dir, progress=bar, time_scale=time_scale,
                             requirements=overrides)
