@@ -146,7 +146,6 @@ def test_design_output_file_puts_summary_on_stdout_and_warnings_on_stderr(tmp_pa
     assert r.exit_code == 0, r.output
     assert "band-pass" in r.stdout and "warning" not in r.stdout
     assert "controller.strain_gain K_s = 3500" in r.stderr
-    assert "design: design ..." in r.stderr and "design: design done (" in r.stderr   # step + time
     assert yaml.safe_load(out.read_text())["schema"] == "fltune-params/1"
 
 

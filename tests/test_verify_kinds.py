@@ -76,7 +76,7 @@ def test_restated_check_fails_a_hand_edited_set_and_the_cli_prints_the_verdict()
     r = CliRunner().invoke(main, ["verify", str(params_file("band_3x")), "--scenario", "free_motion",
                                   "--time-scale", "0.3"], catch_exceptions=False)
     assert r.exit_code == 1
-    last = r.stderr.strip().splitlines()[-1]
+    last = r.stdout.strip().splitlines()[-1]   # the verdict ends the summary on stdout
     assert last.startswith("verify: FAILED (") and "independent checks" in last and "re-checked, 1 fail)" in last
     assert json.loads(json.dumps(d["counts"]))["restated"]["total"] == len(RESTATED)
 

@@ -61,12 +61,8 @@ def command(model_file, output, as_json, plots, certified, filter_order, human_b
     from fltune.fileio import dump_json, dump_yaml
     from fltune.model import load_model
 
-    from fltune.cli.common import verbosity
-    from fltune.cli.progress import StepProgress
-
     model = load_model(model_file)
-    progress = StepProgress("design", enabled=verbosity() >= 0)
-    with progress.step("design", f"{payload_points} payloads, K_s sweep, certificates"):
+    if True:   # (one step: its errors come alone, one line, so no progress line here)
         res = design(model, order=filter_order, human_band_hz=human_band_hz, band_ratio=band_ratio,
                      certified=certified, payload_points=payload_points, n_modes=n_modes, delay=delay,
                      damping_floor=damping_floor, vc_fraction=vc_fraction,
