@@ -62,11 +62,10 @@ def command(model_file, output, as_json, plots, certified, filter_order, human_b
     from fltune.model import load_model
 
     model = load_model(model_file)
-    if True:   # (one step: its errors come alone, one line, so no progress line here)
-        res = design(model, order=filter_order, human_band_hz=human_band_hz, band_ratio=band_ratio,
-                     certified=certified, payload_points=payload_points, n_modes=n_modes, delay=delay,
-                     damping_floor=damping_floor, vc_fraction=vc_fraction,
-                     keep_strain_gain=keep_strain_gain, pid=pid_mode, circle=not no_circle)
+    res = design(model, order=filter_order, human_band_hz=human_band_hz, band_ratio=band_ratio,
+                 certified=certified, payload_points=payload_points, n_modes=n_modes, delay=delay,
+                 damping_floor=damping_floor, vc_fraction=vc_fraction,
+                 keep_strain_gain=keep_strain_gain, pid=pid_mode, circle=not no_circle)
     params = res.params
     from fltune.params import validate_params
     validate_params(params, source=f"{output or '<stdout>'} (designed from {model_file})")
