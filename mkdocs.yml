@@ -20,12 +20,23 @@ nav:
       - Export and firmware: firmware-integration.md
       - Simulator: simulator.md
       - Sweeps and clusters: sweep.md
+      - Python API: api.md
   - Theory:
       - Modal model: theory-modal-model.md
       - Controllers: theory-controllers.md
   - Reference:
+      - Performance: performance.md
       - Contracts: contracts.md
       - Developer guide: developer-guide.md
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: numpy
+            show_signature_annotations: false
 markdown_extensions:
   - tables
   - toc:

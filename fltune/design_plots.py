@@ -260,7 +260,7 @@ PLOTS = {"bode.png": strain_loop_bode, "nyquist.png": nyquist, "root_locus.png":
 
 
 def design_figures(result) -> dict:
-    """``{file name: matplotlib figure}`` of a :class:`fltune.design.DesignResult`."""
+    """``{file name: matplotlib figure}`` of a :class:`fltune.stages.design.DesignResult`."""
     return {name: build(result) for name, build in PLOTS.items()}
 
 

@@ -71,7 +71,7 @@ def coupling_velocity_peak_ratio(inertia: float, viscous: float, kp: float, ki: 
     >>> round(coupling_velocity_peak_ratio(1.0, 0.0, 0.0, 0.0, 1.0), 4)  # first order: no overshoot
     1.0
     """
-    from fltune.design.recursion import step_response
+    from fltune.stages.design.recursion import step_response
 
     poles = np.roots([inertia, kd + viscous, kp, ki])
     slow = float(np.min(np.abs(poles.real[np.abs(poles.real) > 0]))) if np.any(poles.real) else 1.0
@@ -103,7 +103,7 @@ def rigid_loop_margins(inertia: float, viscous: float, kp: float, ki: float, kd:
 def _peaks_fast(J, b, kp, ki, kd) -> float:
     """Step-response peak of T_c on a coarser grid (screening; the final figure is
     :func:`coupling_velocity_peak_ratio`)."""
-    from fltune.design.recursion import step_response
+    from fltune.stages.design.recursion import step_response
 
     poles = np.roots([J, kd + b, kp, ki])
     if np.any(poles.real >= 0):

@@ -165,7 +165,7 @@ def _vc_peak(case: LoopCase, gain: float, spec: GainSpec) -> float:
     """Peak |v_c| for the reference manoeuvre on the discrete linear closed loop."""
     if not math.isfinite(spec.velocity_limit) or spec.vc_fraction <= 0 or gain == 0:
         return 0.0
-    from fltune.design.recursion import forced_response_siso
+    from fltune.stages.design.recursion import forced_response_siso
     T = case.loop.dt
     t, theta_d = manoeuvre(spec.manoeuvre_rad, spec.velocity_limit, spec.accel_limit, T, spec.settle_s)
     cl = case.loop.closed_loop(gain)

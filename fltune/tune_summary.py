@@ -28,7 +28,7 @@ def nominal_checks_of(checks) -> list:
 
 
 def _verdict(checks, passed) -> str:
-    from fltune.verify.checks import verdict_line
+    from fltune.stages.verify.checks import verdict_line
     checks = list(checks)
     if checks and all(hasattr(c, "kind") for c in checks):
         return verdict_line(checks, passed).removeprefix("verify: ")
@@ -43,10 +43,10 @@ def tune_summary(*, robot, path, model, params, result, out, exported, timings,
     Parameters
     ----------
     robot, path, model, params : the robot, its file, the model and the adopted design (PARAMS dict).
-    result : fltune.verify result of ``params`` (``passed``, ``checks``, ``paper_comparison``).
+    result : fltune.stages.verify result of ``params`` (``passed``, ``checks``, ``paper_comparison``).
     out : pathlib.Path, the output directory; ``exported``: export paths relative to ``out``.
     timings : dict step -> seconds (keys ending in ``_s`` print without it).
-    comparison : optional :meth:`fltune.design.compare.GainComparison.to_dict` with verdicts (recipe
+    comparison : optional :meth:`fltune.stages.design.compare.GainComparison.to_dict` with verdicts (recipe
         vs fltune gains).
     record : the verification record tune wrote (its ``passed`` marks the exports verified or not).
     adopted : ``"recipe"`` or ``"fltune"``: whose joint gains ``params`` holds.
@@ -117,7 +117,7 @@ def gains_table(comparison: dict, adopted: str) -> list[str]:
     Parameters
     ----------
     comparison : dict
-        :meth:`fltune.design.compare.GainComparison.to_dict` where each side carries, beside
+        :meth:`fltune.stages.design.compare.GainComparison.to_dict` where each side carries, beside
         ``verify_passed`` (the nominal-scenarios verdict, the same evidence for both), ``verdict_nominal``
         (its verdict line) and, for the adopted side, ``verdict_full`` (the full verify's line).
     adopted : ``"recipe"`` or ``"fltune"``.

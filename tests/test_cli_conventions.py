@@ -152,7 +152,7 @@ def test_design_output_file_puts_summary_on_stdout_and_warnings_on_stderr(tmp_pa
 def test_design_refuses_a_set_it_cannot_validate(tmp_path, monkeypatch):
     """design validates its own output (fltune.params.validate_params): a set with all joint gains
     zero is exit 2 with the reason, and no file is written."""
-    import fltune.design as D
+    import fltune.stages.design as D
     real = D.design
 
     def zero_gains(*a, **k):

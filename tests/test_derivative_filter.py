@@ -100,8 +100,8 @@ def test_bad_cutoff_is_rejected():
 @pytest.mark.skipif(GCC is None, reason="gcc not installed")
 @pytest.mark.parametrize("variant", ["fl-vb-psmc", "pd-sat"])
 def test_c_runtime_matches_python_to_1e9(tmp_path, variant):
-    from fltune.export import write_exports
-    from fltune.export.vectors import make_test_vectors, read_csv, render_csv
+    from fltune.stages.export import write_exports
+    from fltune.stages.export.vectors import make_test_vectors, read_csv, render_csv
     params = fixture_params()
     params["derivative_filter"] = {"cutoff_hz": 35.0}
     write_exports(params, tmp_path, formats=("c",), precision="double", controller=variant)

@@ -30,8 +30,8 @@ def _params(mode: str):
 @pytest.mark.parametrize("mode, payload", [("table", 0.037), ("table", 0.09), ("first-order", 0.011),
                                            ("table", None)])
 def test_c_equals_python_with_raw_signal_and_payload(tmp_path, mode, payload):
-    from fltune.export import write_exports
-    from fltune.export.vectors import make_test_vectors, read_csv, render_csv
+    from fltune.stages.export import write_exports
+    from fltune.stages.export.vectors import make_test_vectors, read_csv, render_csv
     p = _params(mode)
     write_exports(p, tmp_path, formats=("c",), precision="double")
     header = (tmp_path / "c" / "fltune_params.c").read_text()

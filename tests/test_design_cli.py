@@ -43,7 +43,7 @@ def json_run(tmp_path_factory):
 
 
 def test_all_contract_keys_and_reload(json_run):
-    from fltune.design import load_params
+    from fltune.stages.design import load_params
     from fltune.params import ControllerParams
     res, out = json_run
     p = json.loads((out / "p.json").read_text())
@@ -131,7 +131,7 @@ def test_bad_option_values_exit_2(tmp_path):
 
 
 def test_load_params_rejects_other_schema(tmp_path):
-    from fltune.design import load_params
+    from fltune.stages.design import load_params
     from fltune.errors import InputError
     p = tmp_path / "x.yaml"
     p.write_text("schema: fltune-model/1\n")

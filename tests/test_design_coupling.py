@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from fltune.design import coupling_velocity_peak_ratio
+from fltune.stages.design import coupling_velocity_peak_ratio
 
 
 def _peak_speed_by_ode(J, b, kp, ki, kd, V=1.0, t_end=6.0):
@@ -47,7 +47,7 @@ def test_pure_damper_coupling_has_no_overshoot():
 # --- recovery deceleration budget: the estimate against the exact PSMC on a rigid joint ---------
 
 from fltune.control import make_controller  # noqa: E402
-from fltune.design import recovery_deceleration_budget  # noqa: E402
+from fltune.stages.design import recovery_deceleration_budget  # noqa: E402
 from fltune.params import ControllerParams  # noqa: E402
 
 
@@ -88,7 +88,7 @@ def test_budget_exceeded_gives_overshoot(V, H):
 def test_design_reports_the_v_that_bounds_the_joint_speed():
     from pathlib import Path
 
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     from fltune.model import build_model
     from fltune.robot import load_robot
 

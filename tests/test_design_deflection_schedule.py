@@ -30,7 +30,7 @@ def _exact(robot, theta, m):
 @pytest.fixture(scope="module")
 def controller_and_robot():
     from fltune.control import make_controller
-    from fltune.design import steps
+    from fltune.stages.design import steps
     from fltune.model import load_model
     from fltune.params import ControllerParams
 

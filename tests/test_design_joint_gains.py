@@ -71,7 +71,7 @@ def test_infeasible_requirements_raise_with_the_reason():
 
 
 def test_design_says_what_auto_would_choose_for_violating_gains():
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     from fltune.model import load_model
     model = load_model(ROOT / "recipes" / "paper-al-beam.yaml")
     p = design_parameters(model, payload_points=1, circle=False, sweep_points=40)

@@ -22,13 +22,13 @@ def model():
 
 
 def test_unknown_option_is_an_input_error(model):
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     with pytest.raises(InputError, match="unknown design option"):
         design_parameters(model, ordre=2)
 
 
 def test_certified_restricts_gain_below_small_gain_bound(model):
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     p = design_parameters(model, certified=True, payload_points=1, circle=False)
     sf = p["strain_feedback"]
     assert sf["certified"] is True
@@ -39,7 +39,7 @@ def test_certified_restricts_gain_below_small_gain_bound(model):
 
 
 def test_keep_strain_gain_needs_a_gain(model):
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     robot = model.robot
     r2 = dataclasses.replace(robot, controller=dataclasses.replace(robot.controller, strain_gain=None))
     m2 = dataclasses.replace(model, robot=r2)
@@ -48,7 +48,7 @@ def test_keep_strain_gain_needs_a_gain(model):
 
 
 def test_pid_rule_places_a_triple_pole_on_the_rigid_model():
-    from fltune.design import pid_rule
+    from fltune.stages.design import pid_rule
     J, wb, b = 0.1, 8.0, 0.05
     kp, ki, kd = pid_rule(J, wb, b)
     roots = np.roots([J, kd + b, kp, ki])
@@ -56,7 +56,7 @@ def test_pid_rule_places_a_triple_pole_on_the_rigid_model():
 
 
 def test_auto_pid_used_without_robot_pid_keeps_bandwidth_below_first_mode(model):
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     robot = model.robot
     r2 = dataclasses.replace(robot, controller=dataclasses.replace(robot.controller, pid=None))
     p = design_parameters(dataclasses.replace(model, robot=r2), payload_points=1, circle=False)
@@ -73,7 +73,7 @@ def test_calibrated_model_is_not_recalibrated_at_other_payloads():
     frequency ratio used to be applied a second time)."""
     import dataclasses
 
-    from fltune.design import _models_for_payloads
+    from fltune.stages.design import _models_for_payloads
     from fltune.model import build_model
     from fltune.robot import load_robot
 
@@ -93,10 +93,10 @@ def test_calibrated_model_is_not_recalibrated_at_other_payloads():
 def test_worst_payload_joint_margins_match_verify_linear_analysis():
     """design's worst-payload joint-loop margins against verify's own loop (python-control
     evaluation on its own grid) at the payload design names."""
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     from fltune.model import build_model
     from fltune.robot import load_robot
-    from fltune.verify.linear_checks import loop_analysis
+    from fltune.stages.verify.linear_checks import loop_analysis
 
     robot = load_robot(Path(__file__).resolve().parents[1] / "recipes" / "paper-al-beam.yaml")
     params = design_parameters(build_model(robot), circle=False)

@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope="module")
 def result():
-    from fltune.design import design
+    from fltune.stages.design import design
     from fltune.model import load_model
     return design(load_model(ROOT / "recipes" / "paper-al-beam.yaml"), payload_points=3, circle=False,
                   sweep_points=40)

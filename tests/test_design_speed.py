@@ -29,7 +29,7 @@ def _old_vc_peak(case, gain, spec):
 
 def test_blocked_recursion_equals_dlsim_on_random_systems():
     from scipy import signal
-    from fltune.design.recursion import forced_response_siso
+    from fltune.stages.design.recursion import forced_response_siso
     rng = np.random.default_rng(3)
     for n, N, block in ((1, 7, 64), (5, 300, 64), (12, 2001, 50), (8, 129, 1)):
         A = rng.normal(size=(n, n))
@@ -62,7 +62,7 @@ def _old_ratio(inertia, viscous, kp, ki, kd):
 
 def test_step_response_equals_scipy_step():
     from scipy import signal
-    from fltune.design.recursion import step_response
+    from fltune.stages.design.recursion import step_response
     for num, den, tf in (([2.0, 30.0, 40.0], [0.1, 2.5, 30.0, 40.0], 3.0), ([1.0], [1.0, 1.0], 8.0),
                          ([0.5, 1.0], [1.0, 0.4, 4.0], 20.0)):
         t = np.linspace(0.0, tf, 2500)
@@ -74,7 +74,7 @@ def test_step_response_equals_scipy_step():
 def old_and_new():
     import fltune.joint_gains as jg
     import fltune.strain_gain as sgm
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     from fltune.model import build_model
     from fltune.robot import load_robot
     model = build_model(load_robot(RECIPE))

@@ -16,7 +16,7 @@ FAST = dict(payload_points=1, circle=False, sweep_points=40)
 
 @pytest.fixture(scope="module")
 def base():
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     from fltune.model import load_model
     model = load_model(RECIPE)
     return model, design_parameters(model, **FAST)
@@ -29,7 +29,7 @@ def _with_gain(model, k):
 
 
 def test_gain_inside_the_boundary_is_kept(base):
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     model, p0 = base
     kf = p0["strain_feedback"]["feasible_max_gain"]
     k = 0.9 * kf
@@ -73,7 +73,7 @@ def test_gain_beyond_the_boundary_is_replaced_with_one_warning(base, tmp_path):
 
 
 def test_keep_strain_gain_keeps_it_regardless_and_records_the_source(base):
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     model, p0 = base
     k = 1.5 * p0["strain_feedback"]["feasible_max_gain"]
     p = design_parameters(_with_gain(model, k), keep_strain_gain=True, **FAST)
@@ -85,7 +85,7 @@ def test_keep_strain_gain_keeps_it_regardless_and_records_the_source(base):
 def test_nominal_and_worst_payload_optima_are_reported():
     """Over the payload range the optimum is limited by the empty link; at the nominal payload
     alone the feasible range is wider (the issue's 751 vs ~1100)."""
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     from fltune.model import load_model
     p = design_parameters(load_model(RECIPE), payload_points=3, circle=False, sweep_points=40)
     on = p["strain_feedback"]["optimum_nominal_payload"]

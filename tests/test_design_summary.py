@@ -12,14 +12,14 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope="module")
 def comparison():
-    from fltune.design.compare import compare_gains
+    from fltune.stages.design.compare import compare_gains
     from fltune.model import load_model
     return compare_gains(load_model(ROOT / "recipes" / "paper-al-beam.yaml"), payload_points=1,
                          circle=False, sweep_points=40)
 
 
 def test_side_by_side_shows_both_gain_sets_and_verdicts(comparison):
-    from fltune.design.compare import side_by_side_lines
+    from fltune.stages.design.compare import side_by_side_lines
     d = comparison.to_dict({"recipe": False, "fltune": True})
     assert d["recipe"]["kp"] == 150.0 and d["fltune"]["kp"] != 150.0
     assert d["recipe"]["joint_speed_peak_ratio_rigid"] > 1.05 >= d["fltune"]["joint_speed_peak_ratio_rigid"]

@@ -37,14 +37,14 @@ INT_COLS = ("saturated", "actuator_saturated", "fault", "fault_now")
 
 
 def _export(params, tmp, *, controller="fl-vb-psmc", precision="float"):
-    from fltune.export import write_exports
+    from fltune.stages.export import write_exports
     write_exports(params, tmp, formats=("c",), precision=precision, controller=controller)
     return tmp / "c"
 
 
 def _vectors(params, tmp, *, controller="fl-vb-psmc", duration_s=60.0, plant="rigid", name="v.csv",
              faults=None):
-    from fltune.export.vectors import DEFAULT_FAULTS, make_test_vectors, render_csv
+    from fltune.stages.export.vectors import DEFAULT_FAULTS, make_test_vectors, render_csv
     vs = make_test_vectors(params, controller=controller, duration_s=duration_s, plant=plant,
                            faults=DEFAULT_FAULTS if faults is None else faults)
     path = tmp / name
@@ -92,7 +92,7 @@ def test_double_runtime_equals_python(long_run):
     tmp, _, cdir, vec, _ = long_run
     exe = compile_driver(cdir, tmp / "drv_double", double=True)
     c = run_driver(exe, vec, tmp / "out_double.csv")
-    from fltune.export.vectors import read_csv
+    from fltune.stages.export.vectors import read_csv
     py = read_csv(vec)[0]
     assert len(c["t_s"]) == len(py["t_s"]) == 60000
     _assert_double_equal(c, py, "double")
@@ -130,7 +130,7 @@ def test_compiles_as_cxx_and_matches(long_run):
     tmp, _, cdir, vec, _ = long_run
     compile_driver(cdir, tmp / "drv_cxx_f", double=False, cxx=True)
     exe = compile_driver(cdir, tmp / "drv_cxx_d", double=True, cxx=True)
-    from fltune.export.vectors import read_csv
+    from fltune.stages.export.vectors import read_csv
     c = run_driver(exe, vec, tmp / "out_cxx.csv")
     _assert_double_equal(c, read_csv(vec)[0], "c++ double")
 
@@ -155,7 +155,7 @@ def test_variants_equal_python(tmp_path, variant):
     cdir = _export(params, tmp_path, controller=variant, precision="double")
     vec, _ = _vectors(params, tmp_path, controller=variant, duration_s=10.0)
     exe = compile_driver(cdir, tmp_path / "drv", double=True)
-    from fltune.export.vectors import read_csv
+    from fltune.stages.export.vectors import read_csv
     _assert_double_equal(run_driver(exe, vec, tmp_path / "out.csv"), read_csv(vec)[0], variant)
     if variant == "pid":  # FLTUNE_INF literals in a strict float build
         compile_driver(cdir, tmp_path / "drv_f", double=False, extra=("-Wconversion",))
@@ -170,20 +170,20 @@ def test_deflection_forms_and_cascade_equal_python(tmp_path, kind):
         params = fixture_params(deflection_mode="first-order")
     else:
         params = fixture_params(order=2)
-    from fltune.export import runtime_data
+    from fltune.stages.export import runtime_data
     data = runtime_data(params)
     assert data["deflection_table_uniform"] is (kind != "nonuniform-table")
     cdir = _export(params, tmp_path, precision="double")
     vec, _ = _vectors(params, tmp_path, duration_s=10.0)
     exe = compile_driver(cdir, tmp_path / "drv", double=True)
-    from fltune.export.vectors import read_csv
+    from fltune.stages.export.vectors import read_csv
     _assert_double_equal(run_driver(exe, vec, tmp_path / "out.csv"), read_csv(vec)[0], kind)
 
 
 def test_fault_leaves_state_untouched(tmp_path):
     """A NaN/inf angle sample changes nothing: the run with the faulted sample removed gives the same
     outputs afterwards (rows shift by one); the faulted output is finite and within the actuator limit."""
-    from fltune.export.vectors import make_test_vectors, read_csv, render_csv
+    from fltune.stages.export.vectors import make_test_vectors, read_csv, render_csv
     params = fixture_params()
     cdir = _export(params, tmp_path, precision="double")
     exe = compile_driver(cdir, tmp_path / "drv", double=True)
@@ -219,7 +219,7 @@ def test_sim_plant_vectors_with_designed_params(tmp_path):
     """End to end with the real pipeline: recipe robot -> model -> design -> export -> C, on vectors from
     fltune.sim (reference loop). Skips only while a pipeline stage is not implemented."""
     try:
-        from fltune.design import design_parameters
+        from fltune.stages.design import design_parameters
         from fltune.model import build_model
         from fltune.robot import load_robot
         from pathlib import Path
@@ -232,7 +232,7 @@ def test_sim_plant_vectors_with_designed_params(tmp_path):
                        faults=((1.0, "strain", math.nan), (1.5, "theta_rad", math.nan)))
     assert vs.plant.startswith("fltune.sim")
     exe = compile_driver(cdir, tmp_path / "drv", double=True)
-    from fltune.export.vectors import read_csv
+    from fltune.stages.export.vectors import read_csv
     _assert_double_equal(run_driver(exe, vec, tmp_path / "out.csv"), read_csv(vec)[0], "designed")
 
 
@@ -249,7 +249,7 @@ def test_huge_finite_inputs_agree_with_python(tmp_path, variant, faults):
     if variant == "pid":
         assert np.any(vs.columns["fault_now"] & 8)  # NUMERIC happened
     exe = compile_driver(cdir, tmp_path / "drv", double=True)
-    from fltune.export.vectors import read_csv
+    from fltune.stages.export.vectors import read_csv
     _assert_double_equal(run_driver(exe, vec, tmp_path / "out.csv"), read_csv(vec)[0], variant)
 
 

@@ -1,5 +1,5 @@
 """Issue 14 (leftover): free text reaches the generated C only through the escaping functions of
-fltune.export.literals, even when a caller bypasses the params validation that refuses it.
+fltune.stages.export.literals, even when a caller bypasses the params validation that refuses it.
 
 The runtime dict is fed injection strings directly (robot name, filter discretisation, strain signal
 unit, version), the files are compiled with gcc -Werror and run: the torque must equal that of the
@@ -51,8 +51,8 @@ def _build_and_run(tmp, files):
 @pytest.mark.skipif(GCC is None, reason="gcc not installed")
 @pytest.mark.parametrize("text", INJECTIONS)
 def test_injection_in_runtime_dict_cannot_escape_comment_or_string(tmp_path, text):
-    from fltune.export.c_header import render_c_files
-    from fltune.export.runtime_file import runtime_data
+    from fltune.stages.export.c_header import render_c_files
+    from fltune.stages.export.runtime_file import runtime_data
     data = runtime_data(fixture_params())
     clean = render_c_files(data, precision="double")
     tau0, _ = _build_and_run(tmp_path / "clean", clean)

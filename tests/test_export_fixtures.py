@@ -72,7 +72,7 @@ def compile_driver(cdir: Path, exe: Path, *, double: bool, cxx: bool = False, op
 
 
 def run_driver(exe: Path, vectors: Path, out: Path, env=None) -> dict:
-    from fltune.export.vectors import read_csv
+    from fltune.stages.export.vectors import read_csv
     res = subprocess.run([str(exe), str(vectors), str(out)], capture_output=True, text=True, env=env)
     assert res.returncode == 0, res.stderr
     return read_csv(out)[0]

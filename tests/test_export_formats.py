@@ -25,7 +25,7 @@ def _flat_sos(params):
 
 
 def test_yaml_runtime_reloads_with_plain_loader_and_matches():
-    from fltune.export import render_exports
+    from fltune.stages.export import render_exports
     p = fixture_params()
     text = render_exports(p, ("yaml",))["fltune_params.yaml"]
     d = yaml.safe_load(text)
@@ -54,7 +54,7 @@ def test_yaml_runtime_reloads_with_plain_loader_and_matches():
 
 
 def test_json_runtime_and_infinity():
-    from fltune.export import render_exports
+    from fltune.stages.export import render_exports
     p = fixture_params()
     d = json.loads(render_exports(p, ("json",), controller="pid")["fltune_params.json"])
     assert d["torque_limit_nm"] == "inf" and d["velocity_limit_rad_s"] == "inf"  # contract: "inf"
@@ -67,7 +67,7 @@ def test_cmsis_coefficients_are_scipy_with_feedback_negated():
     """CMSIS {b0,b1,b2,a1,a2} = scipy [b0,b1,b2,1,a1,a2] with a1, a2 negated, and the CMSIS-DSP
     recursion y = b0 x + b1 x1 + b2 x2 + a1 y1 + a2 y2 has scipy's frequency response."""
     import scipy.signal as ss
-    from fltune.export import runtime_data
+    from fltune.stages.export import runtime_data
     p = fixture_params(order=2)
     sos = ss.butter(2, [2.5, 12.0], "bandpass", fs=1000.0, output="sos")  # independent recomputation
     d = runtime_data(p)
@@ -84,13 +84,13 @@ def test_cmsis_coefficients_are_scipy_with_feedback_negated():
 
 
 def test_ros2_parameter_file_types():
-    from fltune.export import render_exports
+    from fltune.stages.export import render_exports
     p = fixture_params()
     text = render_exports(p, ("ros2",), controller="psmc", node="arm_joint")["fltune_params_ros2.yaml"]
     d = yaml.safe_load(text)
     assert list(d) == ["arm_joint"] and list(d["arm_joint"]) == ["ros__parameters"]
     r = d["arm_joint"]["ros__parameters"]
-    from fltune.export.ros2 import ROS2_INT_KEYS
+    from fltune.stages.export.ros2 import ROS2_INT_KEYS
     for k, v in r.items():
         assert not isinstance(v, dict) or k == "verification", k
         if k == "verification":
@@ -117,14 +117,14 @@ def test_ros2_parameter_file_types():
 
 def test_ros2_small_numbers_stay_doubles():
     """1e-05 is a string to a YAML 1.1 loader; the writer must emit 1.0e-05."""
-    from fltune.export.ros2 import render_ros2
+    from fltune.stages.export.ros2 import render_ros2
     text = render_ros2({"fltune_params": 1, "controller": "x", "tiny": 1e-05, "big": 1e20, "n": 3})
     r = yaml.safe_load(text)["fltune_controller"]["ros__parameters"]
     assert r["tiny"] == 1e-05 and r["big"] == 1e20 and r["n"] == 3.0 and type(r["n"]) is float
 
 
 def test_reexport_is_byte_identical_and_hash_tracks_content(tmp_path):
-    from fltune.export import write_exports
+    from fltune.stages.export import write_exports
     p = fixture_params()
     a = write_exports(p, tmp_path / "a")
     b = write_exports(fixture_params(), tmp_path / "b")
@@ -143,7 +143,7 @@ def test_reexport_is_byte_identical_and_hash_tracks_content(tmp_path):
 
 
 def test_header_conventions():
-    from fltune.export import render_exports
+    from fltune.stages.export import render_exports
     files = render_exports(fixture_params(), ("c",))
     h = files["c/fltune_params.h"]
     src = files["c/fltune_params.c"]
@@ -167,7 +167,7 @@ def _shortest_digits(x32: np.float32) -> int:
 
 
 def test_literals_shortest_and_round_trip_through_the_compiler(tmp_path):
-    from fltune.export.literals import c_double_literal, c_float_literal
+    from fltune.stages.export.literals import c_double_literal, c_float_literal
     rng = np.random.default_rng(7)
     xs = list(rng.standard_normal(150) * 10.0 ** rng.integers(-12, 12, 150))
     xs += [0.1, 1.0, 1000.0, 0.001, 1 / 3, 2.0 ** -20, 123456789.0, -0.0, 3.4e38, 1e-30]
@@ -194,7 +194,7 @@ def test_literals_shortest_and_round_trip_through_the_compiler(tmp_path):
 
 def test_variant_switches_match_the_python_controllers():
     from fltune.control import CONTROLLER_NAMES, variant_params
-    from fltune.export import CONTROLLER_VARIANTS, runtime_data
+    from fltune.stages.export import CONTROLLER_VARIANTS, runtime_data
     from fltune.params import ControllerParams
     assert tuple(CONTROLLER_VARIANTS) == tuple(CONTROLLER_NAMES)
     p = fixture_params()
@@ -218,7 +218,7 @@ def test_variant_switches_match_the_python_controllers():
 ])
 def test_bad_params_raise_one_line_input_error(edit, field):
     from fltune.errors import InputError
-    from fltune.export import render_exports
+    from fltune.stages.export import render_exports
     p = fixture_params()
     edit(p)
     with pytest.raises(InputError) as exc:

@@ -23,7 +23,7 @@ from click.testing import CliRunner
 
 import fltune
 from fltune.cli.main import main
-from fltune.verify.record import BLOCK_KEYS, RECORD_FILE
+from fltune.stages.verify.record import BLOCK_KEYS, RECORD_FILE
 
 from test_export_fixtures import GCC, STRICT
 
@@ -42,7 +42,7 @@ def _cli(args):
 @pytest.fixture(scope="module")
 def setup(tmp_path_factory):
     """A designed params file, a record of a passing verify and one of a failing verify of it."""
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     from fltune.fileio import atomic_write_text, dump_yaml
     from fltune.model import build_model
     from fltune.robot import load_robot

@@ -149,7 +149,7 @@ def test_consistent_but_wrong_band_reaches_the_check_and_fails_it(params):
     from scipy.signal import butter
     from fltune.model import Model
     from fltune.params import validate_params
-    from fltune.verify.linear_checks import loop_analysis
+    from fltune.stages.verify.linear_checks import loop_analysis
     d = copy.deepcopy(params)
     fs = d["sample_rate_hz"]
     d["filter"].update({"low_hz": 40.0, "high_hz": 60.0, "center_hz": math.sqrt(2400.0), "order": 2,
@@ -191,13 +191,13 @@ def test_safe_name_reaches_c_header_verbatim(params, tmp_path):
 @pytest.mark.parametrize("x", [1e39, -3.5e38, 1e-39, 1e-45, 1e-300])
 def test_float_literals_that_do_not_survive_are_refused(x):
     from fltune.errors import InputError
-    from fltune.export.literals import c_float_literal
+    from fltune.stages.export.literals import c_float_literal
     with pytest.raises(InputError):
         c_float_literal(x)
 
 
 def test_c_text_escaping_is_inert():
-    from fltune.export.literals import c_comment_text, c_string_literal
+    from fltune.stages.export.literals import c_comment_text, c_string_literal
     for s in INJECTIONS:
         c = c_comment_text(s)
         assert "*/" not in c and "/*" not in c and "//" not in c and "??" not in c

@@ -39,10 +39,10 @@ def test_finite_values_and_plain_strings():
 
 
 def test_params_and_design_reexport_the_same_functions():
-    import fltune.design
+    import fltune.stages.design
     import fltune.params
     assert fltune.params.parse_float is parse_float
-    assert fltune.design.load_params is fltune.params.load_params
+    assert fltune.stages.design.load_params is fltune.params.load_params
 
 
 def test_load_params_json_decodes_nonfinite_strings(tmp_path):

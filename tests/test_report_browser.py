@@ -59,7 +59,7 @@ def _browser(args: list[str], tmp: Path) -> subprocess.CompletedProcess:
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory) -> Path:
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     from fltune.model import build_model
     from fltune.robot import load_robot
     tmp = tmp_path_factory.mktemp("report")

@@ -27,7 +27,7 @@ TS = 0.3
 
 @pytest.fixture(scope="module")
 def judged():
-    from fltune.verify import run_verify
+    from fltune.stages.verify import run_verify
     from verify_sabotage_sets import base_params
     params = base_params()
     return params, run_verify(params, monte_carlo=2, time_scale=TS)
@@ -35,7 +35,7 @@ def judged():
 
 @pytest.fixture(scope="module")
 def report(judged, tmp_path_factory):
-    from fltune.verify.report import write_report
+    from fltune.stages.verify.report import write_report
     _, result = judged
     out = tmp_path_factory.mktemp("rep") / "report"
     write_report(result, out)
@@ -44,7 +44,7 @@ def report(judged, tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def figures(judged):
-    from fltune.verify.report_plots import verify_figures
+    from fltune.stages.verify.report_plots import verify_figures
     params, result = judged
     figs = verify_figures(result, params)
     yield figs
@@ -101,8 +101,8 @@ def _controller_lines(ax):
 # ------------------------------------------------------------------------------------------ figures
 def test_every_figure_has_units_on_its_axes_and_a_caption(figures, judged):
     from fltune.design_plots import design_figures
-    from fltune.verify.report import DESIGN_CAPTIONS
-    from fltune.verify.report_design import design_view
+    from fltune.stages.verify.report import DESIGN_CAPTIONS
+    from fltune.stages.verify.report_design import design_view
     assert len(figures) >= 15
     unit = re.compile(r"\(.+\)")
     for f in figures:
@@ -235,8 +235,8 @@ def test_tip_error_in_mm_reaches_the_checked_value(figures, judged):
 
 
 def test_decimation_keeps_extremes_and_the_residual_curve_is_the_metric(judged):
-    from fltune.verify import metrics as M
-    from fltune.verify.report_plots import MAX_POINTS, decimate, detrended
+    from fltune.stages.verify import metrics as M
+    from fltune.stages.verify.report_plots import MAX_POINTS, decimate, detrended
     _, result = judged
     s = result.series[("human_push", DESIGNED)]
     t, y = decimate(s["t"], s["strain_true"])
@@ -298,7 +298,7 @@ def test_no_python_spelling_in_the_text(report):
 
 
 def test_unsettled_time_reads_not_settled(judged):
-    from fltune.verify.report import render_html
+    from fltune.stages.verify.report import render_html
     _, result = judged
     r = copy.copy(result)
     r.scenarios = copy.deepcopy(result.scenarios)
@@ -323,7 +323,7 @@ def test_every_image_embedded_and_written(report):
 
 
 def test_same_input_same_bytes(report, judged, tmp_path):
-    from fltune.verify.report import write_report
+    from fltune.stages.verify.report import write_report
     _, result = judged
     again = tmp_path / "report"
     write_report(result, again)
@@ -339,7 +339,7 @@ def test_same_input_same_bytes(report, judged, tmp_path):
 
 
 def test_design_view_rebuilds_the_design_margins_and_follows_an_edit(judged):
-    from fltune.verify.report_design import design_view
+    from fltune.stages.verify.report_design import design_view
     params, _ = judged
     v = design_view(params)
     jl = params["margins"]["joint_loop"]
@@ -379,7 +379,7 @@ def test_every_image_loads_in_chromium(report, tmp_path):
 
 
 def test_design_plots_left_out_with_the_reason_when_the_loops_cannot_be_rebuilt(judged):
-    from fltune.verify.report import render_html, report_figures
+    from fltune.stages.verify.report import render_html, report_figures
     params, full = judged
     result = copy.copy(full)                  # free motion only: fewer figures to draw
     result.series = {k: v for k, v in full.series.items() if k[0] == "free_motion"}

@@ -27,7 +27,7 @@ KW = dict(scenarios=["free_motion", "collision"], time_scale=0.1, linear=False)
 
 @pytest.fixture(scope="module")
 def paper_params(tmp_path_factory):
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     from fltune.model import build_model
     from fltune.robot import load_robot
     from conftest import RECIPES
@@ -67,7 +67,7 @@ def _assert_leaves_close(a, b, rtol):
 def test_c_runtime_controller_equals_python_step_by_step():
     """Signals of every step, including non-finite inputs (fault paths), match the Python reference."""
     from fltune.control import make_controller
-    from fltune.export.c_controller import c_runtime_controller
+    from fltune.stages.export.c_controller import c_runtime_controller
     from fltune.params import ControllerParams
     p = fixture_params()
     cp = ControllerParams.from_design_dict(p)
@@ -101,7 +101,7 @@ def test_c_runtime_controller_equals_python_step_by_step():
 
 @needs_cc
 def test_double_without_quantisation_equals_python_verify(paper_params):
-    from fltune.verify import run_verify
+    from fltune.stages.verify import run_verify
     py = run_verify(paper_params, quantise_encoder=False, **KW)
     c = run_verify(paper_params, runtime="c", quantise_encoder=False, **KW)
     assert c.settings["runtime"] == "c"
@@ -119,7 +119,7 @@ def test_double_without_quantisation_equals_python_verify(paper_params):
 
 @needs_cc
 def test_quantised_run_lists_differences_and_keeps_the_verdict(paper_params, tmp_path):
-    from fltune.verify import run_verify
+    from fltune.stages.verify import run_verify
     py = run_verify(paper_params, **KW)
     c = run_verify(paper_params, runtime="c", report_dir=tmp_path / "rep", **KW)
     assert c.passed == py.passed
@@ -137,7 +137,7 @@ def test_quantised_run_lists_differences_and_keeps_the_verdict(paper_params, tmp
 
 @needs_cc
 def test_float_runtime_lists_its_differences(paper_params):
-    from fltune.verify import run_verify
+    from fltune.stages.verify import run_verify
     c = run_verify(paper_params, runtime="c", precision="float", quantise_encoder=False, **KW)
     block = c.runtime_comparison
     assert block["precision"] == "float"
@@ -158,7 +158,7 @@ def test_no_compiler_is_exit_2_with_one_line(tmp_path, monkeypatch):
     lines = [ln for ln in err.splitlines() if ln.strip()]
     assert len(lines) == 1 and "C compiler" in lines[0] and "--runtime" in lines[0], lines
     assert "Traceback" not in res.output
-    from fltune.export.c_build import find_c_compiler
+    from fltune.stages.export.c_build import find_c_compiler
     assert find_c_compiler() is None
     monkeypatch.setenv("CC", "/nonexistent/cc")
     assert find_c_compiler() is None
@@ -177,8 +177,8 @@ def test_tune_without_compiler_is_exit_2_before_anything_is_written(tmp_path, mo
 @needs_cc
 def test_comparison_fails_a_runtime_that_differs(paper_params, monkeypatch):
     """The comparison can fail: a C runtime built with K_p 5 % off shows up in every scenario."""
-    import fltune.export.c_controller as cc
-    from fltune.verify import run_verify
+    import fltune.stages.export.c_controller as cc
+    from fltune.stages.verify import run_verify
     real = cc.c_runtime_controller
 
     def sabotaged(params, name, controller_params=None, precision="double"):

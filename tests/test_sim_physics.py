@@ -240,7 +240,7 @@ def test_tip_impact_speeds_up_a_light_hub_and_balances_angular_momentum():
     # m_rf'eta_t changes only by the contact moment: p(t) = p(0) - x_c int F dt. With a hub light
     # against the link (2e-4 vs 4.5e-3 kg m^2) the stopped tip makes the link pivot near the tip and
     # the HUB speeds up (measured 6.3 rad/s) while p falls; with a heavy hub it barely changes. This is
-    # why verify's collision speed check excludes the contact phase (fltune.verify.evaluate.free_joint_speed).
+    # why verify's collision speed check excludes the contact phase (fltune.stages.verify.evaluate.free_joint_speed).
     from scipy.integrate import cumulative_trapezoid
     from fltune.sim.dynamics import plant_params
     peaks = {}

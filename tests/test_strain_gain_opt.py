@@ -40,7 +40,7 @@ def test_margins_agree_with_python_control_on_continuous_loop():
 
 @pytest.fixture(scope="module")
 def paper_design():
-    from fltune.design import design
+    from fltune.stages.design import design
     from fltune.model import load_model
     return design(load_model(RECIPE), payload_points=3, circle=False)
 
@@ -118,7 +118,7 @@ def test_sign_is_found_not_assumed():
 
 @pytest.fixture(scope="module")
 def paper_design_no_delay():
-    from fltune.design import design
+    from fltune.stages.design import design
     from fltune.model import load_model
     return design(load_model(RECIPE), payload_points=3, circle=False, delay=False)
 

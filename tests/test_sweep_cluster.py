@@ -144,11 +144,11 @@ def test_workers_killed_mid_sweep_the_sweep_completes(cluster, tmp_path, paper_r
 
 def test_verify_monte_carlo_on_the_scheduler_equals_serial(cluster, paper_recipe):
     """``fltune verify --scheduler ADDRESS`` is ``use_scheduler(ADDRESS)`` around run_verify."""
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     from fltune.model import build_model
     from fltune.robot import load_robot
     from fltune.scale.engine import use_scheduler
-    from fltune.verify import run_verify
+    from fltune.stages.verify import run_verify
     addr, client = cluster
     params = design_parameters(build_model(load_robot(paper_recipe)), circle=False, payload_points=2,
                                sweep_points=100)

@@ -105,10 +105,10 @@ def test_design_sweep_local_cluster_equals_serial(tmp_path, paper_recipe):
 
 
 def test_monte_carlo_two_workers_equals_serial(paper_recipe):
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     from fltune.model import build_model
     from fltune.robot import load_robot
-    from fltune.verify import run_verify
+    from fltune.stages.verify import run_verify
 
     params = design_parameters(build_model(load_robot(paper_recipe)), circle=False, payload_points=2,
                                sweep_points=100)

@@ -90,7 +90,7 @@ def test_bounds_factor_and_range():
 
 
 def test_perturbation_has_one_key_per_path_and_applies_it():
-    from fltune.verify.robustness import perturbed_robot, sample_perturbation, uncertain_quantities
+    from fltune.stages.verify.robustness import perturbed_robot, sample_perturbation, uncertain_quantities
     robot = _robot()
     table = uncertain_quantities(robot)
     for i in range(8):
@@ -123,7 +123,7 @@ def test_gauge_scale_scales_the_strain_the_model_gives():
 
 def test_corners_count_is_one_plus_two_n():
     from fltune.robot import robot_from_dict
-    from fltune.verify.robustness import corner_perturbations, uncertain_quantities
+    from fltune.stages.verify.robustness import corner_perturbations, uncertain_quantities
     d = _paper_dict()
     for n_keep in (1, 3, None):
         dd = copy.deepcopy(d)
@@ -140,7 +140,7 @@ def test_corners_count_is_one_plus_two_n():
 def spied():
     """Robustness corners + the sensitivity sweep on the paper set, with set_payload spied on."""
     from fltune.control.vbpsmc import VBPSMC
-    from fltune.verify import run_verify
+    from fltune.stages.verify import run_verify
     calls = []
     orig = VBPSMC.set_payload
 
@@ -158,8 +158,8 @@ def spied():
 
 
 def test_set_payload_is_called_with_each_samples_mass(spied):
-    from fltune.verify.robustness import corner_perturbations
-    from fltune.verify.sensitivity import sensitivity_perturbations
+    from fltune.stages.verify.robustness import corner_perturbations
+    from fltune.stages.verify.sensitivity import sensitivity_perturbations
     res, calls = spied
     robot = _robot()
     m_nom = robot.payload.mass_kg
@@ -188,8 +188,8 @@ def test_nominal_payload_error_is_larger_at_the_heavy_corner(spied):
 
 
 def test_sensitivity_json_shape(spied):
-    from fltune.verify.robustness import uncertain_quantities
-    from fltune.verify.sensitivity import SWEEP_POINTS
+    from fltune.stages.verify.robustness import uncertain_quantities
+    from fltune.stages.verify.sensitivity import SWEEP_POINTS
     res, _ = spied
     d = res.to_dict()
     sens = d["sensitivity"]
@@ -226,7 +226,7 @@ def test_joint_inertia_decides_the_free_motion_speed_check(spied):
     """The speed margin moves with joint.rotor_inertia, with the slope the rigid coupling predicts, and the
     inertia is the widest bar of the tornado for that check."""
     from fltune.model import Model
-    from fltune.verify.sensitivity import deciding
+    from fltune.stages.verify.sensitivity import deciding
     res, _ = spied
     p = base_params()
     model = Model.from_dict(p["model"])
@@ -251,14 +251,14 @@ def test_joint_inertia_decides_the_free_motion_speed_check(spied):
 
 
 def test_flip_is_interpolated_between_sweep_points():
-    from fltune.verify.sensitivity import flip_value
+    from fltune.stages.verify.sensitivity import flip_value
     assert flip_value([0.0, 1.0, 2.0], [0.3, 0.1, -0.1]) == pytest.approx(1.5)
     assert flip_value([0.0, 1.0], [1.0, -1.0], boolean=True) == pytest.approx(0.5)
     assert flip_value([0.0, 1.0, 2.0], [0.3, 0.2, 0.1]) is None
 
 
 def test_report_has_the_tornado_and_the_table(spied, tmp_path):
-    from fltune.verify.report import write_report
+    from fltune.stages.verify.report import write_report
     res, _ = spied
     files = write_report(res, tmp_path)
     assert (tmp_path / "sensitivity_tornado.png").stat().st_size > 1000

@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 
 import fltune
-from fltune.verify.paper import claim_features, paper_comparison
-from fltune.verify.requirements import Requirements
+from fltune.stages.verify.paper import claim_features, paper_comparison
+from fltune.stages.verify.requirements import Requirements
 
 RECIPE = Path(fltune.__file__).parent / "recipes" / "paper-al-beam.yaml"
 
@@ -187,10 +187,10 @@ def test_explanations_quote_the_metrics_synthetic():
 
 @pytest.mark.slow
 def test_explanations_quote_the_metrics_of_a_real_run():
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     from fltune.model import build_model
     from fltune.robot import load_robot
-    from fltune.verify import run_verify
+    from fltune.stages.verify import run_verify
     params = design_parameters(build_model(load_robot(RECIPE)), payload_points=2, circle=False)
     res = run_verify(params, scenarios=["free_motion", "collision"], time_scale=0.3, linear=False)
     out, scen = res.paper_comparison, res.scenarios

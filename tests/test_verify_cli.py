@@ -28,7 +28,7 @@ TS = "0.3"   # time scale of the short horizons
 
 @pytest.fixture(scope="module")
 def params():
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     from fltune.model import build_model
     from fltune.robot import load_robot
     return design_parameters(build_model(load_robot(RECIPE)), payload_points=2, circle=False)
@@ -160,8 +160,8 @@ def test_bad_input_exit_2(tmp_path, params_file):
 
 
 def test_monte_carlo_reproducible_and_job_independent(params, params_file):
-    from fltune.verify import run_verify
-    from fltune.verify.robustness import sample_perturbation
+    from fltune.stages.verify import run_verify
+    from fltune.stages.verify.robustness import sample_perturbation
     from fltune.model import Model
     robot = Model.from_dict(params["model"]).robot
     assert sample_perturbation(robot, 7, 3) == sample_perturbation(robot, 7, 3)
@@ -197,8 +197,8 @@ def test_linear_analysis_matches_simulated_ring_down(params):
     from fltune.model import Model, build_model
     from fltune.params import ControllerParams
     from fltune.sim import Scenario, SensorOptions, simulate
-    from fltune.verify.linear_checks import loop_analysis
-    from fltune.verify.scenarios import SmoothSteps
+    from fltune.stages.verify.linear_checks import loop_analysis
+    from fltune.stages.verify.scenarios import SmoothSteps
     model = Model.from_dict(params["model"])
     r = model.robot
     smooth = build_model(dataclasses.replace(r, joint=dataclasses.replace(r.joint, coulomb_friction_nm=0.0)),

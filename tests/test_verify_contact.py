@@ -178,7 +178,7 @@ def _synthetic_contact(T=1e-3, t_end=2.0, t_release=1.5):
 
 
 def test_contact_metrics_find_the_contact_at_the_substeps():
-    from fltune.verify import metrics as M
+    from fltune.stages.verify import metrics as M
     t, force, smax, fmax, J = _synthetic_contact()
     during = t < 1.5
     old = M.contact_metrics(t, force, during)
@@ -204,8 +204,8 @@ def test_collision_metrics_report_the_springback_and_check_it():
     # joint: 3 rad/s approach, an 8 rad/s impact transient inside the contact, and a 3.6 rad/s
     # spring-back 20 ms after the release; the checked speed keeps the spring-back (it is not hidden)
     from types import SimpleNamespace
-    from fltune.verify.evaluate import collision_metrics
-    from fltune.verify.scenarios import collision_windows
+    from fltune.stages.verify.evaluate import collision_metrics
+    from fltune.stages.verify.scenarios import collision_windows
     t, force, smax, fmax, J = _synthetic_contact()
     thd = np.where(t < 0.5, 3.0, 0.0)
     thd[(t > 0.502) & (t < 0.51)] = 8.0

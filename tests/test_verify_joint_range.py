@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import fltune
-from fltune.verify.evaluate import joint_range_exceeded
+from fltune.stages.verify.evaluate import joint_range_exceeded
 
 RECIPE = Path(fltune.__file__).parent / "recipes" / "paper-al-beam.yaml"
 
@@ -27,10 +27,10 @@ def test_metric_is_the_excursion_beyond_the_range():
 
 @pytest.fixture(scope="module")
 def result():
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     from fltune.model import build_model
     from fltune.robot import load_robot
-    from fltune.verify import run_verify
+    from fltune.stages.verify import run_verify
     params = design_parameters(build_model(load_robot(RECIPE)), payload_points=2, circle=False)
     return run_verify(params, scenarios=["free_motion", "human_push"], linear=False, time_scale=0.3)
 

@@ -19,7 +19,7 @@ RESTATED = {"linear.filter_band_contains_first_mode", "linear.strain_gain_margin
 
 
 def test_kind_is_validated_and_serialised():
-    from fltune.verify.checks import KINDS, Check, check_max
+    from fltune.stages.verify.checks import KINDS, Check, check_max
     assert KINDS == ("simulation", "linear", "certificate", "restated")
     assert check_max("x", 1.0, 2.0, "m", kind="linear").to_dict()["kind"] == "linear"
     assert check_max("x", 1.0, 2.0).to_dict()["kind"] == "simulation"
@@ -28,7 +28,7 @@ def test_kind_is_validated_and_serialised():
 
 
 def test_verdict_line_counts_independent_and_restated_apart():
-    from fltune.verify.checks import check_max, check_min, counts, verdict_line
+    from fltune.stages.verify.checks import check_max, check_min, counts, verdict_line
     checks = [check_max("a", 3, 2), check_max("b", 1, 2, kind="linear"), check_min("c", 1, 2),
               check_max("d", 1, 2, kind="restated"), check_max("e", 1, 2, kind="restated")]
     assert verdict_line(checks) == \

@@ -18,14 +18,14 @@ from verify_sabotage_sets import CONFIGS, base_params, checks_by_name, verify
 
 def _req(overrides):
     from fltune.model import Model
-    from fltune.verify.requirements import resolve_requirements
+    from fltune.stages.verify.requirements import resolve_requirements
     model = Model.from_dict(base_params()["model"])
     return model, resolve_requirements(model.robot, model, overrides=overrides)
 
 
 def expected_limit(name: str, req) -> float:
     """The limit of check ``name`` from the requirements alone (this test's own table)."""
-    from fltune.verify.runner import FINAL_ERROR_LIMIT_RAD
+    from fltune.stages.verify.runner import FINAL_ERROR_LIMIT_RAD
     leaf = name.rsplit(".", 1)[-1]
     if leaf in ("stable", "stable_with_delay", "filter_band_contains_first_mode", "finite", "all_finite",
                 "linear_stable"):
@@ -71,7 +71,7 @@ def test_joint_speed_limit_is_the_robot_files_v_not_the_sets():
     model, req = _req({})
     assert req["max_joint_speed_rad_s"] == model.robot.controller.velocity_limit_rad_s == 3.0
     assert req.sources["max_joint_speed_rad_s"] == "derived"
-    from fltune.verify.runner import joint_speed_limit
+    from fltune.stages.verify.runner import joint_speed_limit
     assert joint_speed_limit(req) == pytest.approx(3.15)
     _, req2 = _req({"max_joint_speed_rad_s": 2.0})
     assert joint_speed_limit(req2) == pytest.approx(2.1)
@@ -90,7 +90,7 @@ def test_raw_damping_below_the_floor_fails_and_the_relative_requirement_has_its_
     """The issue's numbers: a sample at half the structural damping with min pole damping 0.00239
     against the floor 0.0025 (half the paper recipe's smallest structural damping, 0.005) fails;
     relative to that sample's own structural damping (0.0025) it is 0.956 >= 0.5, on its own line."""
-    from fltune.verify.robustness import robustness_checks
+    from fltune.stages.verify.robustness import robustness_checks
     _, req = _req({})
     assert req["min_damping_ratio"] == pytest.approx(0.0025)
     assert req["min_damping_ratio_relative"] == pytest.approx(0.5)

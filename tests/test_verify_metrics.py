@@ -1,4 +1,4 @@
-"""fltune.verify.metrics / checks / requirements against closed-form answers on synthetic signals.
+"""fltune.stages.verify.metrics / checks / requirements against closed-form answers on synthetic signals.
 
 Budget: < 2 s.
 """
@@ -14,9 +14,9 @@ import pytest
 
 import fltune
 from fltune.errors import InputError
-from fltune.verify import metrics as M
-from fltune.verify.checks import all_passed, check_max, check_min, check_true
-from fltune.verify.requirements import REQUIREMENT_KEYS, resolve_requirements
+from fltune.stages.verify import metrics as M
+from fltune.stages.verify.checks import all_passed, check_max, check_min, check_true
+from fltune.stages.verify.requirements import REQUIREMENT_KEYS, resolve_requirements
 
 DT = 1e-3
 
@@ -165,8 +165,8 @@ def test_residual_vibration_removes_quasi_static_trend():
 
 
 def test_paper_comparison_criteria_flip_with_the_data():
-    from fltune.verify.paper import paper_comparison
-    from fltune.verify.requirements import Requirements
+    from fltune.stages.verify.paper import paper_comparison
+    from fltune.stages.verify.requirements import Requirements
     req = Requirements({"velocity_tolerance": 0.05, "recovery_overshoot_rad": 0.0175, "tip_error_m": 0.002,
                         "residual_vibration_strain": 2e-5}, {})
 
@@ -196,7 +196,7 @@ def test_paper_comparison_criteria_flip_with_the_data():
 def test_large_push_sizing_against_an_ode_solver():
     """size_large_push (explicit Euler + bisection) against scipy's solve_ivp on the same rigid model."""
     from scipy.integrate import solve_ivp
-    from fltune.verify.scenarios import size_large_push
+    from fltune.stages.verify.scenarios import size_large_push
     J, F, x, target = 0.11, 7.9, 0.45, 2.5
     p0, d = size_large_push(J, F, x, target)
     assert p0 == pytest.approx(1.5 * F / x)
@@ -228,7 +228,7 @@ def test_progress_bar_counts_and_stays_quiet_when_disabled(capsys):
 
 def test_collision_speed_check_excludes_only_the_contact_phase():
     # approach at 2 rad/s, an impact spike of 5 rad/s while in contact, recovery back at -2.1 rad/s
-    from fltune.verify.evaluate import free_joint_speed
+    from fltune.stages.verify.evaluate import free_joint_speed
     t = np.arange(0, 6, DT)
     v = np.where(t < 1.0, 2.0 * np.clip(t / 0.5, 0, 1), 0.0)
     v = np.where((t >= 1.0) & (t < 1.02), 5.0, v)           # in contact (first contact at 1.0 s)

@@ -18,7 +18,7 @@ from click.testing import CliRunner
 import fltune
 from fltune.cli.main import main
 from fltune.errors import InputError
-from fltune.verify.record import (BLOCK_KEYS, RECORD_SCHEMA, build_record, count_checks, metrics_with_record,
+from fltune.stages.verify.record import (BLOCK_KEYS, RECORD_SCHEMA, build_record, count_checks, metrics_with_record,
                                   parse_record, sha256_hex, validate_record, verification_block)
 
 RECIPE = Path(fltune.__file__).parent / "recipes" / "carbon-tube-heavy.yaml"
@@ -113,7 +113,7 @@ def test_non_json_record_is_refused():
 # --------------------------------------------------------------------------- the CLI writes records
 @pytest.fixture(scope="module")
 def params_file(tmp_path_factory):
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     from fltune.fileio import atomic_write_text, dump_yaml
     from fltune.model import build_model
     from fltune.robot import load_robot

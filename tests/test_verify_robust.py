@@ -21,7 +21,7 @@ TS = 0.3
 @pytest.fixture(scope="module")
 def robust_default():
     """Robustness with the paper recipe's own requirements (no bench overrides)."""
-    from fltune.verify import run_verify
+    from fltune.stages.verify import run_verify
     return run_verify(base_params(), scenarios=["robustness"], linear=False, time_scale=TS)
 
 
@@ -31,7 +31,7 @@ def _robot():
 
 
 def test_corners_are_each_quantity_at_each_end_one_at_a_time():
-    from fltune.verify.robustness import corner_perturbations, uncertain_quantities
+    from fltune.stages.verify.robustness import corner_perturbations, uncertain_quantities
     robot = _robot()
     corners = corner_perturbations(robot)
     nom = corners[0]
@@ -68,7 +68,7 @@ def test_corners_are_each_quantity_at_each_end_one_at_a_time():
 def test_a_new_uncertain_quantity_is_one_entry_of_the_uncertainty_section():
     from fltune.robot import robot_from_dict
     from fltune.uncertainty import default_uncertainty, uncertainty_to_dict
-    from fltune.verify import robustness as R
+    from fltune.stages.verify import robustness as R
     robot = _robot()
     n0 = len(R.corner_perturbations(robot))
     d = robot.to_dict()
@@ -112,7 +112,7 @@ def test_robust_tip_error_with_the_payload_told_and_without(robust_default):
 
 
 def test_corners_run_collision_and_push_and_every_sample_free_motion(robust_default):
-    from fltune.verify.robustness import corner_perturbations
+    from fltune.stages.verify.robustness import corner_perturbations
     rb = robust_default.scenarios["robustness"]
     n_corners = len(corner_perturbations(_robot()))
     assert rb["n_corners"] == n_corners and rb["n_samples"] == n_corners     # no Monte Carlo here
@@ -135,8 +135,8 @@ def _with_requirements(req_section):
 
 
 def test_nominal_only_skips_the_robust_check_and_says_so():
-    from fltune.verify import run_verify
-    from fltune.verify.report import robust_requirement_rows
+    from fltune.stages.verify import run_verify
+    from fltune.stages.verify.report import robust_requirement_rows
     p = _with_requirements({"tip_error_m": {"value": 0.002, "nominal_only": True}})
     r = run_verify(p, scenarios=["free_motion", "robustness"], linear=False, time_scale=TS)
     names = {c.name for c in r.checks}
@@ -147,13 +147,13 @@ def test_nominal_only_skips_the_robust_check_and_says_so():
     assert d["tip_error_m"]["nominal_only"] is True and d["max_joint_speed_rad_s"]["nominal_only"] is False
     row = [x for x in robust_requirement_rows(r) if x["key"] == "tip_error_m"][0]
     assert row["status"] == "nominal only" and "nominal_only" in row["note"]
-    from fltune.verify.report import render_html
+    from fltune.stages.verify.report import render_html
     assert "nominal only" in render_html(r, {})
 
 
 def test_marked_requirement_bad_input():
     from fltune.errors import InputError
-    from fltune.verify.requirements import resolve_requirements
+    from fltune.stages.verify.requirements import resolve_requirements
     from fltune.model import Model
     for bad in ({"tip_error_m": {"value": 0.002, "nominal_only": "yes"}},
                 {"tip_error_m": {"nominal_only": True}},

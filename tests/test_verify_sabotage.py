@@ -64,8 +64,8 @@ def test_sabotaged_sets_are_consistent():
 def _diverged_free_motion(req_overrides):
     """A diverged free-motion run (NaN in the joint angle), judged by verify's nominal checks."""
     from fltune.model import Model
-    from fltune.verify.requirements import resolve_requirements
-    from fltune.verify.runner import nominal_checks
+    from fltune.stages.verify.requirements import resolve_requirements
+    from fltune.stages.verify.runner import nominal_checks
     _, good = verify("none", "full")
     m = dict(good["scenarios"]["free_motion"]["fl-vb-psmc"])
     th = np.array([0.0, 0.1, np.nan])
@@ -78,9 +78,9 @@ def _diverged_free_motion(req_overrides):
 def _diverged_sample(req_overrides):
     """One robustness sample whose simulation diverged, beside the good ones."""
     from fltune.model import Model
-    from fltune.verify.requirements import resolve_requirements
-    from fltune.verify.robustness import aggregate, robustness_checks
-    from fltune.verify.runner import FINAL_ERROR_LIMIT_RAD
+    from fltune.stages.verify.requirements import resolve_requirements
+    from fltune.stages.verify.robustness import aggregate, robustness_checks
+    from fltune.stages.verify.runner import FINAL_ERROR_LIMIT_RAD
     _, good = verify("none", "full")
     samples = [dict(s) for s in good["scenarios"]["robustness"]["samples"]]
     bad = {"perturbation": samples[-1]["perturbation"], "metrics": {**samples[-1]["metrics"], "finite": False}}
@@ -93,8 +93,8 @@ def _out_of_range(scenario):
     """A run of ``scenario`` whose joint went 0.1 rad beyond joint.range, judged by the nominal checks."""
     def make(req_overrides):
         from fltune.model import Model
-        from fltune.verify.requirements import resolve_requirements
-        from fltune.verify.runner import nominal_checks
+        from fltune.stages.verify.requirements import resolve_requirements
+        from fltune.stages.verify.runner import nominal_checks
         _, good = verify("none", "full")
         m = dict(good["scenarios"][scenario]["fl-vb-psmc"])
         theta = np.array([0.0, 1.0, model_range_hi() + 0.1])
@@ -156,7 +156,7 @@ FAILING = {
 def test_every_check_has_an_input_that_fails_it(check):
     how = FAILING[check]
     if callable(how):
-        from fltune.verify.checks import Check
+        from fltune.stages.verify.checks import Check
         req = CONFIGS["full"][1]
         bad = {c.name: c for c in how(req)}
         assert isinstance(bad[check], Check) and bad[check].passed is False

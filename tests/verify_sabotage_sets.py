@@ -48,7 +48,7 @@ CONFIGS = {
 @functools.lru_cache(maxsize=None)
 def base_params() -> dict:
     """The paper recipe's design (two payload points, no circle criterion: the fast options)."""
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     from fltune.model import build_model
     from fltune.robot import load_robot
     return design_parameters(build_model(load_robot(RECIPE)), payload_points=2, circle=False)

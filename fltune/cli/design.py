@@ -1,4 +1,4 @@
-"""``fltune design``: model (or robot file) -> PARAMS.yaml. Thin: parse, call fltune.design, print."""
+"""``fltune design``: model (or robot file) -> PARAMS.yaml. Thin: parse, call fltune.stages.design, print."""
 
 from __future__ import annotations
 
@@ -57,7 +57,7 @@ def command(model_file, output, as_json, plots, certified, filter_order, human_b
     is validated (fltune.params.validate_params) before anything is written: a set design cannot
     validate is exit 2 with the reason.
     """
-    from fltune.design import design
+    from fltune.stages.design import design
     from fltune.fileio import dump_json, dump_yaml
     from fltune.model import load_model
 
@@ -71,7 +71,7 @@ def command(model_file, output, as_json, plots, certified, filter_order, human_b
     validate_params(params, source=f"{output or '<stdout>'} (designed from {model_file})")
     text = dump_json(params) if as_json else dump_yaml(params)
     if plots:
-        from fltune.design import write_plots
+        from fltune.stages.design import write_plots
         _guard(lambda: write_plots(res, plots), plots, "--plots")
     if output:
         _guard(lambda: write_output(output, text), output, "--output")
@@ -95,6 +95,6 @@ def _guard(write, path, option: str) -> None:
 
 
 def summary(p: dict) -> str:
-    """Human summary table (stderr); built by :func:`fltune.design.summary.design_summary`."""
-    from fltune.design.summary import design_summary
+    """Human summary table (stderr); built by :func:`fltune.stages.design.summary.design_summary`."""
+    from fltune.stages.design.summary import design_summary
     return design_summary(p)

@@ -17,7 +17,7 @@ def _verification(params_file, params_sha256: str, record_file) -> tuple[dict, s
     from pathlib import Path
 
     from fltune.errors import InputError
-    from fltune.verify.record import accept_record, verification_block
+    from fltune.stages.verify.record import accept_record, verification_block
     if record_file is None:
         return verification_block(params_sha256), (f"export: {params_file} is NOT verified (no "
                                                     f"--verified-by): passed false, FLTUNE_VERIFIED 0")
@@ -72,7 +72,7 @@ def command(params_file, fmt, output, precision, controller, node, vectors, dura
     """
     from pathlib import Path
 
-    from fltune.export import render_exports
+    from fltune.stages.export import render_exports
     from fltune.fileio import atomic_write_text
 
     from fltune.cli.verify import load_judged_params
@@ -87,7 +87,7 @@ def command(params_file, fmt, output, precision, controller, node, vectors, dura
     vec_text = None
     written: list[str] = []
     if vectors is not None:
-        from fltune.export.vectors import make_test_vectors, render_csv
+        from fltune.stages.export.vectors import make_test_vectors, render_csv
         vs = make_test_vectors(params, controller=controller, duration_s=duration, plant=plant,
                                source=str(params_file))
         vec_text = render_csv(vs)

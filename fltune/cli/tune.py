@@ -105,7 +105,7 @@ def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, allow_u
         raise InputError("--strict and --allow-unverified contradict each other; give one",
                          field="--allow-unverified")
     if runtime == "c":     # no compiler: exit 2 before anything runs
-        from fltune.export.c_build import require_c_compiler
+        from fltune.stages.export.c_build import require_c_compiler
         require_c_compiler()
     overrides = parse_requirements(require)
     path = Path(robot_file) if robot_file else bundled_recipe()
@@ -129,7 +129,7 @@ def _designs(model, options: dict, progress):
     """(adopted DesignResult, adopted name, the other set's params or None).
 
     The recipe's gains are adopted unless ``--pid auto`` (or the file gives no controller.pid)."""
-    from fltune.design import design, design_parameters
+    from fltune.stages.design import design, design_parameters
 
     has_pid = model.robot.controller.pid is not None
     mode = options.get("pid") or ("keep" if has_pid else "auto")
@@ -150,7 +150,7 @@ def _run(path, out, stage, progress, overrides, *, as_json, monte_carlo, jobs, s
          sensitivity=True) -> bool:
     """The pipeline into ``stage``; prints the summary; returns whether verify passed."""
     from fltune.cli.verify import write_record
-    from fltune.design.compare import GainComparison
+    from fltune.stages.design.compare import GainComparison
     from fltune.fileio import atomic_write_text, dump_json, dump_yaml
     from fltune.model import build_model
     from fltune.params import validate_params
@@ -158,9 +158,9 @@ def _run(path, out, stage, progress, overrides, *, as_json, monte_carlo, jobs, s
     from fltune.scale.engine import use_scheduler
     from fltune.tune_summary import (NOMINAL_SCENARIOS, gains_table, nominal_checks_of, summary_text,
                                      tune_summary)
-    from fltune.verify import run_verify
-    from fltune.verify.checks import verdict_line
-    from fltune.verify.record import RECORD_FILE, sha256_hex
+    from fltune.stages.verify import run_verify
+    from fltune.stages.verify.checks import verdict_line
+    from fltune.stages.verify.record import RECORD_FILE, sha256_hex
 
     with progress.step("identify"):
         robot = load_robot(path)
@@ -173,7 +173,7 @@ def _run(path, out, stage, progress, overrides, *, as_json, monte_carlo, jobs, s
     params_bytes = dump_yaml(params).encode("utf-8")
     atomic_write_text(stage / "params.yaml", params_bytes.decode("utf-8"))
     if plots:
-        from fltune.design import write_plots
+        from fltune.stages.design import write_plots
         with progress.step("design plots"):
             write_plots(res, stage / "design")
     verify_kw = dict(seed=seed, time_scale=time_scale, requirements=overrides, jobs=jobs)
@@ -310,8 +310,8 @@ def export_stage(params: dict, params_bytes: bytes, record: dict, record_bytes: 
     (files, note)
         The files written (empty when gated) and a one-line note for stderr ("" when verified).
     """
-    from fltune.export import remove_export_set, write_export_set
-    from fltune.verify.record import failed_check_count, sha256_hex, verification_block
+    from fltune.stages.export import remove_export_set, write_export_set
+    from fltune.stages.verify.record import failed_check_count, sha256_hex, verification_block
 
     block = verification_block(sha256_hex(params_bytes), record, sha256_hex(record_bytes))
     n_fail, n_all = failed_check_count(record), len(record.get("checks", []))

@@ -1,7 +1,7 @@
 """``fltune verify PARAMS.yaml``: linear checks + the paper's scenarios in simulation, pass/fail.
 
 Exit codes: 0 every check passed, 1 a check failed, 2 bad input. Thin: parses, calls
-:func:`fltune.verify.run_verify`, prints. Heavy imports happen inside the callback.
+:func:`fltune.stages.verify.run_verify`, prints. Heavy imports happen inside the callback.
 """
 
 from __future__ import annotations
@@ -121,7 +121,7 @@ def write_record(result, params_sha256: str, *, params_file: str, overrides: dic
 
     from fltune.cli.common import write_output
     from fltune.fileio import dump_json
-    from fltune.verify.record import build_record, metrics_with_record
+    from fltune.stages.verify.record import build_record, metrics_with_record
 
     verify = result.to_dict()
     record = build_record(verify, params_sha256, params_file=str(params_file),
@@ -189,7 +189,7 @@ def command(params_file, scenarios, report_dir, record_file, as_json, monte_carl
     from fltune.cli.common import write_output
     from fltune.cli.progress import StepProgress
     from fltune.fileio import dump_json
-    from fltune.verify import run_verify
+    from fltune.stages.verify import run_verify
 
     overrides = parse_requirements(require)
     params, params_sha256 = load_judged_params(params_file)

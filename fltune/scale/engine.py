@@ -13,7 +13,7 @@ Three ways to run, one code path for the caller:
 Tasks are coarse: items are grouped into batches (one task each), so that the scheduler's per-task
 overhead (~1 ms) stays small against the work. Worker start-up (imports of numpy, scipy, control,
 casadi, the simulator) is paid once per worker process by a worker plugin (:class:`Warmup`), and the
-per-process caches of the callee (e.g. the nominal model in :mod:`fltune.verify.runner`) live as long
+per-process caches of the callee (e.g. the nominal model in :mod:`fltune.stages.verify.runner`) live as long
 as the worker. A worker lost mid-task (killed, out of memory, node gone) is handled by the scheduler,
 which reassigns its tasks to the other workers (up to ``distributed.scheduler.allowed-failures``
 times, default 3); a task that keeps killing workers ends as ``on_lost(item, exc)``.
@@ -38,7 +38,7 @@ __all__ = ["map_ordered", "use_scheduler", "default_scheduler", "Warmup", "WARM_
 
 #: Modules a worker imports once at start-up (the heavy ones every task needs).
 WARM_MODULES = ("numpy", "scipy.signal", "scipy.linalg", "control", "casadi", "fltune.model",
-                "fltune.design", "fltune.sim", "fltune.control", "fltune.verify.runner",
+                "fltune.stages.design", "fltune.sim", "fltune.control", "fltune.stages.verify.runner",
                 "fltune.scale.points")
 
 #: Target number of tasks per worker when the batch size is automatic (load balance vs overhead).
@@ -59,7 +59,7 @@ def use_scheduler(scheduler: str | None = None, workers: int | None = None):
     """Within the block, :func:`map_ordered` calls that name no scheduler use this one.
 
     This is how the CLI's ``--scheduler`` reaches library code that only knows ``jobs`` (e.g.
-    :func:`fltune.verify.run_verify`): ``with use_scheduler("tcp://host:8786"): run_verify(...)``.
+    :func:`fltune.stages.verify.run_verify`): ``with use_scheduler("tcp://host:8786"): run_verify(...)``.
 
     Parameters
     ----------
@@ -360,7 +360,7 @@ def _is_lost(exc: BaseException) -> bool:
 
 
 def run_sim_tasks(fn: Callable, tasks: Sequence, jobs: int, progress: Callable | None) -> list:
-    """Verify's simulations (:func:`fltune.verify.runner._run_tasks`) on the engine.
+    """Verify's simulations (:func:`fltune.stages.verify.runner._run_tasks`) on the engine.
 
     ``jobs`` > 1 asks for a local cluster of that many workers (the ``--jobs`` alias); the scheduler
     set by :func:`use_scheduler` (``--scheduler``) wins when it is an address. ``progress(1, label)``
@@ -369,7 +369,7 @@ def run_sim_tasks(fn: Callable, tasks: Sequence, jobs: int, progress: Callable |
     Parameters
     ----------
     fn : callable
-        :func:`fltune.verify.runner.execute_task`.
+        :func:`fltune.stages.verify.runner.execute_task`.
     tasks : sequence of SimTask
     jobs : int
         Worker processes for ``"local"`` (1: in this process, unless the ambient setting asks for

@@ -132,13 +132,13 @@ def run_point(task: PointTask) -> dict[str, Any]:
         row["stage_reached"] = "identify"
         if task.stage != "identify":
             stage = "design"
-            from fltune.design import design_parameters
+            from fltune.stages.design import design_parameters
             params = design_parameters(model, **task.design)
             _design_columns(row, params)
             row["stage_reached"] = "design"
             if task.stage == "verify":
                 stage = "verify"
-                from fltune.verify import run_verify
+                from fltune.stages.verify import run_verify
                 v = task.verify
                 result = run_verify(params, scenarios=v.get("scenarios"),
                                     monte_carlo=int(v.get("monte_carlo", 0)), jobs=1,

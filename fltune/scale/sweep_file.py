@@ -10,7 +10,7 @@ point goes (``stage``) and that stage's options::
       payload.mass: {range: [0.01, 0.05], count: 3}
     sampling: {method: latin-hypercube, samples: 20, seed: 1}   # optional: replaces the grid
     modes: 3                               # flexible modes of each point's model
-    design: {circle: false}                # fltune.design options (DEFAULT_OPTIONS keys)
+    design: {circle: false}                # fltune.stages.design options (DEFAULT_OPTIONS keys)
     verify: {monte_carlo: 16, time_scale: 1.0, seed: 0, scenarios: [robustness], requirements: {}}
     plot: {axes: [link.section.thickness, payload.mass], metric: damping_ratio}
 
@@ -210,7 +210,7 @@ def _parse_verify(v: Any, src: str) -> dict:
     if not (_is_number(ts) and 0.05 <= ts <= 10.0):
         raise _fail(f"must be a number from 0.05 to 10, got {ts!r}", "verify.time_scale", src)
     out["time_scale"] = float(ts)
-    from fltune.verify.scenarios import SCENARIO_NAMES
+    from fltune.stages.verify.scenarios import SCENARIO_NAMES
     sc = v.get("scenarios")
     if sc is not None:
         if not (isinstance(sc, list) and sc and all(x in SCENARIO_NAMES for x in sc)):
@@ -223,7 +223,7 @@ def _parse_verify(v: Any, src: str) -> dict:
                                                 for k, x in req.items()):
             raise _fail(f"must be a mapping of requirement keys to numbers or null, got {req!r}",
                         "verify.requirements", src)
-        from fltune.verify.requirements import REQUIREMENT_KEYS
+        from fltune.stages.verify.requirements import REQUIREMENT_KEYS
         bad = [k for k in req if k not in REQUIREMENT_KEYS]
         if bad:
             raise _fail(f"unknown requirement key(s) {bad} (docs/verify.md)", "verify.requirements", src)
@@ -236,7 +236,7 @@ def _parse_design(d: Any, src: str) -> dict:
         return {}
     if not isinstance(d, dict):
         raise _fail(f"must be a mapping of fltune design options, got {d!r}", "design", src)
-    from fltune.design import DEFAULT_OPTIONS
+    from fltune.stages.design import DEFAULT_OPTIONS
     bad = [k for k in d if k not in DEFAULT_OPTIONS]
     if bad:
         raise _fail(f"unknown design option(s) {bad}; known: {', '.join(sorted(DEFAULT_OPTIONS))}",

@@ -36,7 +36,7 @@ def test_bench_designed_gain_in_nonlinear_simulation():
     designed FL-VB-PSMC vs the same gains without strain feedback (vb-psmc)."""
     import numpy as np
     from fltune.control import make_controller
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     from fltune.model import load_model
     from fltune.params import ControllerParams
     from fltune.sim import Scenario, simulate

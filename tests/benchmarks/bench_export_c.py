@@ -52,12 +52,12 @@ def _inclusive(out: Path, fn: str) -> int:
                     reason="valgrind/callgrind_annotate/gcc not installed")
 @pytest.mark.parametrize("params_kind", ["fixture", "designed"])
 def test_instructions_per_step(tmp_path, params_kind):
-    from fltune.export import write_exports
-    from fltune.export.vectors import make_test_vectors, render_csv
+    from fltune.stages.export import write_exports
+    from fltune.stages.export.vectors import make_test_vectors, render_csv
     if params_kind == "fixture":
         params = fixture_params()
     else:
-        from fltune.design import design_parameters
+        from fltune.stages.design import design_parameters
         from fltune.model import build_model
         from fltune.robot import load_robot
         root = Path(__file__).resolve().parents[2]
@@ -96,7 +96,7 @@ def test_instructions_per_step(tmp_path, params_kind):
 
 def _float_step_cost(tmp_path, params, tag: str, vec: Path, n: int) -> float:
     """Instructions per float fltune_step (callgrind inclusive) of one parameter set on the vectors."""
-    from fltune.export import write_exports
+    from fltune.stages.export import write_exports
     d = tmp_path / tag
     write_exports(params, d, formats=("c",))
     exe = compile_driver(d / "c", d / "drv", double=False, opt="-O2", extra=("-g",))
@@ -126,8 +126,8 @@ def test_option_costs(tmp_path):
     """Extra instructions per float step of each runtime option, on the paper recipe's design."""
     import copy
 
-    from fltune.design import design_parameters
-    from fltune.export.vectors import make_test_vectors, render_csv
+    from fltune.stages.design import design_parameters
+    from fltune.stages.export.vectors import make_test_vectors, render_csv
     from fltune.model import build_model
     from fltune.robot import load_robot
     root = Path(__file__).resolve().parents[2]

@@ -27,15 +27,15 @@ N_SCALE = int(os.environ.get("FLTUNE_BENCH_MC_N", "1000"))
 
 @pytest.fixture(scope="module")
 def params():
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     from fltune.model import build_model
     from fltune.robot import load_robot
     return design_parameters(build_model(load_robot(RECIPE)))
 
 
 def _rate(params, n, jobs=1):
-    from fltune.verify import run_verify
-    from fltune.verify import runner
+    from fltune.stages.verify import run_verify
+    from fltune.stages.verify import runner
     runner._CACHE.clear()
     run_verify(params, scenarios=["robustness"], monte_carlo=0, linear=False)     # nominal model, imports
     t = time.perf_counter()

@@ -20,7 +20,7 @@ RECIPE = Path(fltune.__file__).parent / "recipes" / "paper-al-beam.yaml"
 
 @pytest.fixture(scope="module")
 def params_file(tmp_path_factory):
-    from fltune.design import design_parameters
+    from fltune.stages.design import design_parameters
     from fltune.fileio import atomic_write_text, dump_yaml
     from fltune.model import build_model
     from fltune.robot import load_robot
@@ -51,7 +51,7 @@ def test_bench_verify_and_tune(params_file, tmp_path):
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_bench_monte_carlo_throughput(params_file, jobs):
     from fltune.params import load_params
-    from fltune.verify import run_verify
+    from fltune.stages.verify import run_verify
     params = load_params(params_file)
     run_verify(params, scenarios=["robustness"], monte_carlo=0, linear=False)   # warm caches/imports
     n = 100

@@ -1,6 +1,6 @@
 """The report's tables as plain rows: the designed parameters, the checks by kind, the controller
-comparison, the paper comparison. Pure functions of a :class:`~fltune.verify.runner.VerifyResult` and
-the judged parameter set; no HTML here (:mod:`fltune.verify.report` renders them).
+comparison, the paper comparison. Pure functions of a :class:`~fltune.stages.verify.runner.VerifyResult` and
+the judged parameter set; no HTML here (:mod:`fltune.stages.verify.report` renders them).
 
 Numbers are written for a reader, never in Python's spelling: booleans as yes/no, an infinite settling
 time as "not settled", other infinities as the sign ∞, a figure that could not be computed as
@@ -204,7 +204,7 @@ def parameter_rows(params: dict | None) -> list[dict]:
 
 
 def check_groups_of(checks) -> list[dict]:
-    """Checks grouped by kind, in the order of :data:`fltune.verify.checks.KINDS` (empty groups left out)."""
+    """Checks grouped by kind, in the order of :data:`fltune.stages.verify.checks.KINDS` (empty groups left out)."""
     from .checks import KINDS
     out = []
     for k in KINDS:

@@ -1,4 +1,4 @@
-"""``design()``: the steps of :mod:`fltune.design.steps` chained, and the PARAMS dict assembled."""
+"""``design()``: the steps of :mod:`fltune.stages.design.steps` chained, and the PARAMS dict assembled."""
 
 from __future__ import annotations
 
@@ -15,6 +15,18 @@ __all__ = ["DesignResult", "design", "design_parameters"]
 
 @dataclass
 class DesignResult:
+    """Outcome of :func:`design` (and of ``fltune.design``).
+
+    Attributes
+    ----------
+    params : dict
+        The parameter set (schema ``fltune-params/1``, docs/contracts.md): band-pass (Hz, SOS), K_s in
+        (rad/s) per m/m and in the signal's unit, PID gains, F (N m), V (rad/s), H (s), deflection map
+        (rad), margins and certificates.
+    cases, gain, bandpass, joint_loop, joint_loop_w, joint_loop_L, steps
+        The intermediate results of the named steps (for the plots and the report).
+    """
+
     params: dict
     cases: list = field(default_factory=list)
     gain: object = None
@@ -24,6 +36,16 @@ class DesignResult:
     joint_loop_L: np.ndarray = None
     steps: dict = field(default_factory=dict)   # the step results by name (plots, reports)
 
+    def to_dict(self) -> dict:
+        """The parameter set (what ``fltune design --json`` prints)."""
+        return self.params
+
+    def figures(self) -> dict:
+        """The design plots as matplotlib figures, by file stem: strain-loop Bode with GM/PM, Nyquist,
+        root locus, damping against K_s, joint-loop |S| and |T|, band-pass, offset map."""
+        from fltune.design_plots import design_figures
+        return design_figures(self)
+
 
 def design_parameters(model, **options) -> dict:
     """Model -> the PARAMS dict (every contract key of docs/contracts.md plus margins, poles, certificates,
@@ -32,7 +54,7 @@ def design_parameters(model, **options) -> dict:
     Parameters
     ----------
     model : fltune.model.Model
-    **options : see :data:`fltune.design.DEFAULT_OPTIONS` (unknown keys raise InputError).
+    **options : see :data:`fltune.stages.design.DEFAULT_OPTIONS` (unknown keys raise InputError).
 
     Raises
     ------
@@ -59,10 +81,10 @@ def design(model, **options) -> DesignResult:
     Steps (docs/design.md): payload set -> joint gains -> modes -> band -> strain loops ->
     certificates -> K_s -> margins -> deflection map.
     """
-    from fltune.design import steps as S
-    from fltune.design.options import validate_options
-    from fltune.design.checks import global_checks
-    from fltune.design.tables import per_payload_table, poles_table, nominal_damping_warning
+    from fltune.stages.design import steps as S
+    from fltune.stages.design.options import validate_options
+    from fltune.stages.design.checks import global_checks
+    from fltune.stages.design.tables import per_payload_table, poles_table, nominal_damping_warning
     from fltune.strain_signal import robot_signal, strain_gain_in_m_per_m
 
     opt = validate_options(options)

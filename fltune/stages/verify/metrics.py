@@ -267,7 +267,7 @@ def contact_metrics(t, force, mask=None, *, substep_max=None, filtered_substep_m
     substep_max, filtered_substep_max : per-period maxima of the raw and filtered force over
         ``[t_k, t_k+1]``, N. impulse : ``int_0^t_k F dt``, N s.
     transient_s : length of the impact transient, s (fixed before the run,
-        :func:`fltune.verify.scenarios.collision_windows`).
+        :func:`fltune.stages.verify.scenarios.collision_windows`).
     """
     t = np.asarray(t, dtype=float)
     f = np.asarray(force, dtype=float)

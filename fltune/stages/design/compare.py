@@ -35,8 +35,8 @@ class GainComparison:
 
 def compare_gains(model, **options) -> GainComparison:
     """Design ``model`` with the recipe's PID (when it has one) and with auto PID; other options as
-    :func:`fltune.design.design_parameters` (``pid`` is set here)."""
-    from fltune.design import design_parameters
+    :func:`fltune.stages.design.design_parameters` (``pid`` is set here)."""
+    from fltune.stages.design import design_parameters
 
     options = {k: v for k, v in options.items() if k != "pid"}
     recipe = (design_parameters(model, pid="keep", **options)

@@ -4,7 +4,7 @@ Each uncertain quantity of the robot (its ``uncertainty`` section or the default
 swept over its range at :data:`SWEEP_POINTS` evenly spaced values (ends included; whole numbers for the
 delay, duplicates dropped), the others nominal. Every point is one short robustness free motion (the
 same run as a robustness corner, with the same delay handling) plus its discrete loop analysis, judged
-by the same :func:`fltune.verify.robustness.robustness_checks` with the requirements' limits. The
+by the same :func:`fltune.stages.verify.robustness.robustness_checks` with the requirements' limits. The
 collision and human-push runs are not swept (they triple the cost; their requirements are judged at the
 robustness corners, which are the ends of the same ranges).
 
@@ -44,7 +44,7 @@ def sweep_values(q, robot, points: int = SWEEP_POINTS) -> list[float]:
 
 def sensitivity_perturbations(robot, points: int = SWEEP_POINTS) -> list[dict[str, Any]]:
     """Every sweep point as a perturbation (``kind: sensitivity``, ``parameter``, ``index``), the others
-    nominal; keys as the robustness samples' (fltune.verify.robustness)."""
+    nominal; keys as the robustness samples' (fltune.stages.verify.robustness)."""
     from .robustness import _nominal, _point, uncertain_quantities
     table = uncertain_quantities(robot)
     nom = _nominal(robot, table)
@@ -94,8 +94,8 @@ def sensitivity_study(robot, points: list[dict], req, final_error_limit_rad: flo
     ----------
     robot : the nominal robot (labels, nominal values, sweep order).
     points : ``{"perturbation", "metrics"}`` of every sweep run (any order).
-    req : the requirements (fltune.verify.requirements); every limit from it.
-    final_error_limit_rad : converged joint error, rad (fltune.verify.runner.FINAL_ERROR_LIMIT_RAD).
+    req : the requirements (fltune.stages.verify.requirements); every limit from it.
+    final_error_limit_rad : converged joint error, rad (fltune.stages.verify.runner.FINAL_ERROR_LIMIT_RAD).
     """
     from fltune.uncertainty import QUANTITIES
     from .robustness import aggregate, robustness_checks, uncertain_quantities

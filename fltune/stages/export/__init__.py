@@ -3,7 +3,7 @@ reference runtime, and closed-loop test vectors.
 
 Everything is rendered from one canonical flat dict (:func:`runtime_data`); no timestamps, so the same
 PARAMS.yaml gives byte-identical files. Every format also carries a ``verification`` block
-(:func:`fltune.verify.record.verification_block`: ``passed`` false unless a verification record that
+(:func:`fltune.stages.verify.record.verification_block`: ``passed`` false unless a verification record that
 judged these exact bytes passed). See docs/firmware-integration.md.
 """
 
@@ -12,7 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Iterable
 
-from fltune.export.runtime_file import (CONTROLLER_VARIANTS, RUNTIME_SCHEMA_VERSION, render_json,
+from fltune.stages.export.runtime_file import (CONTROLLER_VARIANTS, RUNTIME_SCHEMA_VERSION, render_json,
                                         render_yaml, runtime_data)
 
 __all__ = ["FORMATS", "FILE_NAMES", "CONTROLLER_VARIANTS", "RUNTIME_SCHEMA_VERSION", "runtime_data",
@@ -43,11 +43,11 @@ def render_exports(params: dict[str, Any], formats: Iterable[str] = FORMATS, pre
     source : str
         File name for error messages.
     verification : dict, optional
-        The ``verification`` block (:func:`fltune.verify.record.verification_block`); default: not
+        The ``verification`` block (:func:`fltune.stages.verify.record.verification_block`); default: not
         verified (``passed`` false, no hashes).
     """
     from fltune.errors import InputError
-    from fltune.verify.record import verification_block
+    from fltune.stages.verify.record import verification_block
     formats = tuple(formats)
     for f in formats:
         if f not in FORMATS:
@@ -62,10 +62,10 @@ def render_exports(params: dict[str, Any], formats: Iterable[str] = FORMATS, pre
         elif f == "json":
             out[FILE_NAMES["json"]] = render_json(data)
         elif f == "ros2":
-            from fltune.export.ros2 import render_ros2
+            from fltune.stages.export.ros2 import render_ros2
             out[FILE_NAMES["ros2"]] = render_ros2(data, node=node)
         else:
-            from fltune.export.c_header import render_c_files
+            from fltune.stages.export.c_header import render_c_files
             for name, text in render_c_files(data, precision=precision).items():
                 out[f"{FILE_NAMES['c']}/{name}"] = text
     return out
@@ -149,7 +149,7 @@ def remove_export_set(out_dir) -> list[Path]:
     list of pathlib.Path
         The files removed.
     """
-    from fltune.export.c_header import RUNTIME_FILES
+    from fltune.stages.export.c_header import RUNTIME_FILES
     out = Path(out_dir)
     names = [FILE_NAMES[f] for f in ("yaml", "json", "ros2")] + \
         [f"{FILE_NAMES['c']}/{n}" for n in ("fltune_params.h", "fltune_params.c", *RUNTIME_FILES)]

@@ -1,9 +1,9 @@
 """The design plots of the judged parameter set, for verify's report.
 
-verify receives a parameter set, not a :class:`fltune.design.DesignResult`. The design plots
+verify receives a parameter set, not a :class:`fltune.stages.design.DesignResult`. The design plots
 (:mod:`fltune.design_plots`) need the design's loops, so :func:`design_view` rebuilds them from the
 set itself: the embedded model at the payloads of the set's ``per_payload`` table, the set's PID gains,
-F/V/H, band-pass sections, K_s and delay, through the same design steps (:mod:`fltune.design.steps`:
+F/V/H, band-pass sections, K_s and delay, through the same design steps (:mod:`fltune.stages.design.steps`:
 payload set, modes, strain loops, margins). It does not re-run the optimisers (auto PID, K_s, small
 gain, circle criterion), so it costs a few seconds and draws the set that was judged, a hand-edited one
 included. The design's own figures that the plots quote (sweep optimum, feasible maximum, small-gain
@@ -30,13 +30,13 @@ def design_view(params: dict):
 
     Returns
     -------
-    fltune.design.DesignResult
+    fltune.stages.design.DesignResult
         ``params`` is the judged set, with ``margins.joint_loop`` recomputed on the rebuilt loop.
     """
     import copy
 
-    from fltune.design import steps as S
-    from fltune.design.pipeline import DesignResult
+    from fltune.stages.design import steps as S
+    from fltune.stages.design.pipeline import DesignResult
     from fltune.filters import BandPass
     from fltune.linear import plant_data_from_model
     from fltune.model import Model

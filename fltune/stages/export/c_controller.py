@@ -2,7 +2,7 @@
 
 ``reset(theta)``, ``step(theta_d, theta, strain) -> torque`` (N m), ``signals``, ``set_payload`` and
 ``state`` behave as the Python reference's: every step calls ``fltune_step`` of the library that
-:mod:`fltune.export.c_build` compiled from the export's own files. The simulator hands the controller
+:mod:`fltune.stages.export.c_build` compiled from the export's own files. The simulator hands the controller
 the strain in m/m; the firmware reads the raw signal, so the adapter turns one into the other
 (``raw = offset + sign * strain * signal_per_strain``; exact for the default unit strain) and the C code
 removes the offset and the sign as on the bench.
@@ -26,7 +26,7 @@ class CRuntimeController(Controller):
     Parameters
     ----------
     lib : ctypes.CDLL
-        From :func:`fltune.export.c_build.load_runtime_library`.
+        From :func:`fltune.stages.export.c_build.load_runtime_library`.
     params : fltune.params.ControllerParams
         The effective parameters (for ``.params``, the strain signal conversion).
     name : str
@@ -35,7 +35,7 @@ class CRuntimeController(Controller):
     """
 
     def __init__(self, lib, params, name: str, precision: str):
-        from fltune.export.c_build import N_SHIM_SIGNALS, SHIM_SIGNALS
+        from fltune.stages.export.c_build import N_SHIM_SIGNALS, SHIM_SIGNALS
         super().__init__(params, name)
         self.precision = precision
         self.runtime = "c"
@@ -101,9 +101,9 @@ def c_runtime_controller(params: dict, name: str, controller_params=None, precis
         Reset at theta = 0.
     """
     from fltune.control import variant_params
-    from fltune.export.c_build import build_runtime_library, load_runtime_library
-    from fltune.export.c_header import render_c_files
-    from fltune.export.runtime_file import runtime_data
+    from fltune.stages.export.c_build import build_runtime_library, load_runtime_library
+    from fltune.stages.export.c_header import render_c_files
+    from fltune.stages.export.runtime_file import runtime_data
     from fltune.params import ControllerParams
 
     full = controller_params if controller_params is not None else ControllerParams.from_design_dict(params)

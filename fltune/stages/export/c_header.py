@@ -13,7 +13,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from fltune.export.literals import c_comment_text, c_double_literal, c_float_literal, c_string_literal
+from fltune.stages.export.literals import c_comment_text, c_double_literal, c_float_literal, c_string_literal
 
 __all__ = ["CField", "c_fields", "c_verification", "render_c_files", "RUNTIME_FILES"]
 
@@ -136,7 +136,7 @@ def c_verification(block: dict[str, Any] | None) -> dict[str, str]:
     """The verification block as C macro values: ``FLTUNE_VERIFIED`` 1/0, the counts (0 when no record:
     C has no null), the hashes and the version as string literals ("" when absent)."""
     if block is None:
-        from fltune.verify.record import verification_block
+        from fltune.stages.verify.record import verification_block
         block = verification_block(None)
     passed = block.get("passed") is True
     return {"verified": "1" if passed else "0",
@@ -150,7 +150,7 @@ def c_verification(block: dict[str, Any] | None) -> dict[str, str]:
 def _env():
     import jinja2
     env = jinja2.Environment(
-        loader=jinja2.PackageLoader("fltune.export", "templates"),
+        loader=jinja2.PackageLoader("fltune.stages.export", "templates"),
         undefined=jinja2.StrictUndefined, keep_trailing_newline=True, autoescape=False,
         trim_blocks=False, lstrip_blocks=False)
     env.filters["c_double"] = c_double_literal
@@ -166,7 +166,7 @@ def render_c_files(data: dict[str, Any], precision: str = "float") -> dict[str, 
     Parameters
     ----------
     data : dict
-        Flat runtime dict (:func:`fltune.export.runtime_file.runtime_data`).
+        Flat runtime dict (:func:`fltune.stages.export.runtime_file.runtime_data`).
     precision : {"float", "double"}
         Default ``fltune_real`` of the generated header (overridable with ``-DFLTUNE_REAL_DOUBLE`` /
         ``-DFLTUNE_REAL_FLOAT``).
@@ -184,7 +184,7 @@ def render_c_files(data: dict[str, Any], precision: str = "float") -> dict[str, 
         "fltune_params.h": env.get_template("fltune_params.h.j2").render(**ctx),
         "fltune_params.c": env.get_template("fltune_params.c.j2").render(**ctx),
     }
-    runtime = resources.files("fltune.export") / "runtime"
+    runtime = resources.files("fltune.stages.export") / "runtime"
     for name in RUNTIME_FILES:
         files[name] = (runtime / name).read_text(encoding="utf-8")
     return files
@@ -192,4 +192,4 @@ def render_c_files(data: dict[str, Any], precision: str = "float") -> dict[str, 
 
 def runtime_source_dir() -> Path:
     """Directory of the hand-written runtime sources (inside the installed package)."""
-    return Path(str(resources.files("fltune.export") / "runtime"))
+    return Path(str(resources.files("fltune.stages.export") / "runtime"))

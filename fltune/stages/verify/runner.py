@@ -42,7 +42,7 @@ class SimTask:
     keep_series: bool = True
     tip_band_m: float = 0.002
     band_rad: float = 0.0087
-    #: runtime options (fltune.verify.runtime_compare): runtime "python"|"c", precision, method, quantise_encoder
+    #: runtime options (fltune.stages.verify.runtime_compare): runtime "python"|"c", precision, method, quantise_encoder
     runtime: dict | None = None
 
 
@@ -63,7 +63,7 @@ class VerifyResult:
     report_files: list = field(default_factory=list)
     runtime_comparison: dict | None = None           # --runtime c: C run against the Python reference
     params: dict | None = field(default=None, repr=False, compare=False)  # the judged set (report); not serialised
-    sensitivity: list | None = None                  # fltune.verify.sensitivity (--sensitivity)
+    sensitivity: list | None = None                  # fltune.stages.verify.sensitivity (--sensitivity)
 
     @property
     def verdict(self) -> str:
@@ -145,7 +145,7 @@ def execute_task(task: SimTask) -> dict[str, Any]:
         scen = dataclasses.replace(scen, delay_samples=int(task.perturbation.get("delay_samples", 0)))
     fallback = None
     ropt = task.runtime or {}
-    if ropt:      # --runtime c / the reference run it is compared with (fltune.verify.runtime_compare)
+    if ropt:      # --runtime c / the reference run it is compared with (fltune.stages.verify.runtime_compare)
         from .runtime_compare import task_controller_and_scenario
         ctrl, scen = task_controller_and_scenario(task, p, ctrl, scen)
     try:
@@ -278,13 +278,13 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
         Requirement values applied over the robot file's ``requirements`` section.
     runtime : {"python", "c"}
         "c": every scenario runs with the exported C runtime as the controller, beside the Python
-        reference; the result carries ``runtime_comparison`` (:mod:`fltune.verify.runtime_compare`).
+        reference; the result carries ``runtime_comparison`` (:mod:`fltune.stages.verify.runtime_compare`).
     precision : {"double", "float"}
         ``fltune_real`` of the C runtime (``runtime="c"`` only).
     quantise_encoder : bool, optional
         Override the scenarios' encoder quantisation (None: as defined by the scenarios).
     sensitivity : bool
-        Run the one-at-a-time sensitivity study (fltune.verify.sensitivity; default False).
+        Run the one-at-a-time sensitivity study (fltune.stages.verify.sensitivity; default False).
 
     Returns
     -------

@@ -1,6 +1,6 @@
 """Scenario-level metrics: one :class:`~fltune.sim.SimResult` + its :class:`ScenarioSpec` meta -> dict.
 
-Thin assembly of the pure functions of :mod:`fltune.verify.metrics`; the definitions are documented
+Thin assembly of the pure functions of :mod:`fltune.stages.verify.metrics`; the definitions are documented
 there and in docs/verify.md. All values are plain floats (SI units named in the keys).
 """
 
@@ -89,7 +89,7 @@ def free_motion_metrics(res, meta: dict, tip_band_m: float) -> dict:
 
     Returns keys ``tip_error_max_m`` (max |tip ray error| over the settled windows of every hold),
     ``tip_error_static_m`` (max over holds of |mean error| in the window), ``residual_vibration_strain``
-    (max over holds of :func:`~fltune.verify.metrics.residual_vibration` of the true strain in the window), ``max_joint_velocity_rad_s``,
+    (max over holds of :func:`~fltune.stages.verify.metrics.residual_vibration` of the true strain in the window), ``max_joint_velocity_rad_s``,
     ``max_proxy_velocity_rad_s`` (the controller's proxy, bounded by V in eq. 6),
     ``velocity_limit_rad_s``, ``max_demanded_velocity_rad_s``, ``overshoot_rad`` (tip polar angle past
     the commanded angle, max over steps), ``peak_torque_nm``, ``tip_settling_time_s`` (max over steps,
@@ -143,9 +143,9 @@ def _load_cell_arrays(res) -> dict:
 
 
 def collision_metrics(res, meta: dict, band_rad: float) -> dict:
-    """Fig. 6 metrics of one run; windows from ``meta`` (:func:`fltune.verify.scenarios.collision_windows`).
+    """Fig. 6 metrics of one run; windows from ``meta`` (:func:`fltune.stages.verify.scenarios.collision_windows`).
 
-    Contact force as the load cell measures it (:func:`fltune.verify.metrics.contact_metrics` on the
+    Contact force as the load cell measures it (:func:`fltune.stages.verify.metrics.contact_metrics` on the
     sub-step arrays): ``peak_contact_force_n`` (peak of the load-cell output, low-pass at
     ``meta['load_cell_bandwidth_hz']``), ``contact_impulse_n_s`` (integral of the force over the
     contact), ``quasi_static_contact_force_n`` (mean force after the impact transient),
@@ -165,7 +165,7 @@ def collision_metrics(res, meta: dict, band_rad: float) -> dict:
     instant), ``contact_strain_static`` (mean |true strain| over the quasi-static window, paper Fig.
     6(d)), ``joint_angle_reached_rad`` (mean theta there).
 
-    After the release (:func:`fltune.verify.metrics.recovery_metrics` against the joint's final value):
+    After the release (:func:`fltune.stages.verify.metrics.recovery_metrics` against the joint's final value):
     ``recovery_overshoot_rad``, ``max_recovery_velocity_rad_s``, ``recovery_oscillations``,
     ``recovery_settling_time_s``, ``recovery_initial_error_rad``, ``recovery_max_v_c_rad_s`` (max
     |v_c| after the release), ``recovery_saturated_fraction`` (share of samples after the release with
@@ -234,7 +234,7 @@ def human_push_metrics(res, meta: dict, band_rad: float) -> dict:
     recovery after its release against the joint's value just before the cyclic push:
     ``recovery_overshoot_rad``, ``max_recovery_velocity_rad_s``, ``recovery_oscillations``,
     ``recovery_settling_time_s``. ``small_push_displacement_rad`` (max over the two moderate pushes),
-    ``residual_vibration_strain`` (:func:`~fltune.verify.metrics.residual_vibration` of the true strain
+    ``residual_vibration_strain`` (:func:`~fltune.stages.verify.metrics.residual_vibration` of the true strain
     from 1.5 s after the large push's release to the cyclic push, and from 1.5 s after the cyclic push
     to the end, the larger), ``peak_push_force_n``, ``peak_torque_nm``.
     """

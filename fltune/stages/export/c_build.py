@@ -1,7 +1,7 @@
 """Compile and load the exported C runtime: the flashed code, run inside fltune (``verify --runtime c``).
 
 The shared library is built with the system C compiler from exactly the files ``fltune export --format
-c`` writes (:func:`fltune.export.c_header.render_c_files`: ``fltune_params.c`` with the literals of the
+c`` writes (:func:`fltune.stages.export.c_header.render_c_files`: ``fltune_params.c`` with the literals of the
 chosen precision and ``fltune_controller.c``), plus one small shim (:data:`SHIM_SOURCE`, never exported)
 that converts the arguments to ``double`` and returns every signal of a step in one call. It is cached
 by the SHA-256 of the sources, the precision, the compiler and its flags, in the fltune cache directory
@@ -112,7 +112,7 @@ def build_runtime_library(files: dict[str, str], precision: str = "double") -> P
     Parameters
     ----------
     files : dict
-        Name -> text as returned by :func:`fltune.export.c_header.render_c_files`.
+        Name -> text as returned by :func:`fltune.stages.export.c_header.render_c_files`.
     precision : {"double", "float"}
         ``fltune_real`` of the build (``-DFLTUNE_REAL_DOUBLE`` / ``-DFLTUNE_REAL_FLOAT``).
 

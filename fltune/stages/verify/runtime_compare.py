@@ -38,7 +38,7 @@ def task_controller_and_scenario(task, controller_params, ctrl, scen):
         scen = dataclasses.replace(scen, sensors=dataclasses.replace(
             scen.sensors, quantise_encoder=bool(ropt["quantise_encoder"])))
     if ropt.get("runtime") == "c":
-        from fltune.export.c_controller import c_runtime_controller
+        from fltune.stages.export.c_controller import c_runtime_controller
         ctrl = c_runtime_controller(task.params, task.run.controller, controller_params,
                                     ropt.get("precision", "double"))
     return ctrl, scen
@@ -114,7 +114,7 @@ def compare_results(ref, other) -> dict[str, Any]:
 def run_verify_c(params: dict, *, runtime: str = "c", precision: str = "double",
                  quantise_encoder: bool | None = None, report_dir=None,
                  progress: Callable | None = None, **kw):
-    """:func:`fltune.verify.run_verify` with the C runtime as the controller, compared with Python.
+    """:func:`fltune.stages.verify.run_verify` with the C runtime as the controller, compared with Python.
 
     Parameters
     ----------
@@ -126,7 +126,7 @@ def run_verify_c(params: dict, *, runtime: str = "c", precision: str = "double",
     quantise_encoder : bool, optional
         Override the encoder quantisation of every scenario (both runs).
     report_dir, progress, **kw
-        As :func:`fltune.verify.run_verify` (the report is written once, for the C run, with the
+        As :func:`fltune.stages.verify.run_verify` (the report is written once, for the C run, with the
         comparison).
 
     Returns
@@ -140,7 +140,7 @@ def run_verify_c(params: dict, *, runtime: str = "c", precision: str = "double",
     InputError
         Unknown runtime or precision; no C compiler (exit 2, one line).
     """
-    from fltune.export.c_build import require_c_compiler
+    from fltune.stages.export.c_build import require_c_compiler
 
     from .runner import run_verify
     if runtime not in RUNTIMES or runtime == "python":

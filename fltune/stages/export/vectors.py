@@ -279,7 +279,7 @@ def make_test_vectors(params: dict[str, Any], *, controller: str = "fl-vb-psmc",
             "center_hz", 5.0)) or 5.0)
         reset_theta, inputs = rigid_plant_run(make_controller(controller, cp), duration_s,
                                               inertia_kg_m2=J, gravity_torque_nm=cg, mode_hz=f1)
-        used = (f"rigid joint + one strain mode (fltune.export.vectors.rigid_plant_run, J = {J!r} kg m^2, "
+        used = (f"rigid joint + one strain mode (fltune.stages.export.vectors.rigid_plant_run, J = {J!r} kg m^2, "
                 f"c_g = {cg!r} N m, mode {f1!r} Hz)")
     inputs = [list(r) for r in inputs]
     injected = []

@@ -65,7 +65,7 @@ def render_ros2(data: dict[str, Any], node: str = "fltune_controller") -> str:
     Parameters
     ----------
     data : dict
-        Flat runtime dict (:func:`fltune.export.runtime_file.runtime_data`).
+        Flat runtime dict (:func:`fltune.stages.export.runtime_file.runtime_data`).
     node : str
         Node name (the top-level key), default ``fltune_controller``.
 

@@ -2,14 +2,14 @@
 
 The HTML opens with the verdict, then the designed parameters (units, sources, the paper's settings),
 the checks grouped by kind, the paper comparison (the paper's figure beside fltune's), and the figures:
-the design plots of the judged set (:mod:`fltune.verify.report_design`) and the verify figures
-(:mod:`fltune.verify.report_plots`), each numbered, with a caption saying what to look for and which
+the design plots of the judged set (:mod:`fltune.stages.verify.report_design`) and the verify figures
+(:mod:`fltune.stages.verify.report_plots`), each numbered, with a caption saying what to look for and which
 checks it supports. Every PNG is embedded as a base64 data URI (one file to mail or archive) and also
 written beside it. A print stylesheet gives a clean PDF from a browser. Output is deterministic: no
 timestamps, PNG metadata stripped (:func:`fltune.plotting.png_bytes`).
 
-Tables come from :mod:`fltune.verify.report_tables`, the page template from
-:mod:`fltune.verify.report_template`.
+Tables come from :mod:`fltune.stages.verify.report_tables`, the page template from
+:mod:`fltune.stages.verify.report_template`.
 """
 
 from __future__ import annotations
@@ -287,8 +287,8 @@ def write_report(result, report_dir, *, params: dict | None = None, design_resul
     report_dir : path
     params : dict, optional
         The judged parameter set (default ``result.params``, which :func:`run_verify` sets): the
-        parameter table and the design plots, rebuilt from it (:mod:`fltune.verify.report_design`).
-    design_result : fltune.design.DesignResult, optional
+        parameter table and the design plots, rebuilt from it (:mod:`fltune.stages.verify.report_design`).
+    design_result : fltune.stages.design.DesignResult, optional
         The design of this set when the caller has it (``fltune tune``): its plots are used as they are.
     """
     from fltune.fileio import atomic_write_bytes, atomic_write_text, dump_json
@@ -303,7 +303,7 @@ def write_report(result, report_dir, *, params: dict | None = None, design_resul
     atomic_write_text(out / "metrics.json", dump_json(result.to_dict()))
     paths.append(out / "metrics.json")
     html = render_html(result, figs, params=params, design_note=note, report_dir=out)
-    if getattr(result, "sensitivity", None):        # issue 12: the sensitivity table (fltune.verify.sensitivity)
+    if getattr(result, "sensitivity", None):        # issue 12: the sensitivity table (fltune.stages.verify.sensitivity)
         from .sensitivity import sensitivity_html
         html = html.replace('<h2 id="figures">', sensitivity_html(result.sensitivity) + '\n<h2 id="figures">', 1)
     atomic_write_text(out / "report.html", html)

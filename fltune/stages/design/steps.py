@@ -1,7 +1,7 @@
 """The named steps of ``fltune design`` (docs/design.md), each a small function with a small result.
 
 payload set -> joint gains -> modes -> band -> strain loops -> certificates -> K_s -> margins ->
-deflection map. :func:`fltune.design.pipeline.design` chains them.
+deflection map. :func:`fltune.stages.design.pipeline.design` chains them.
 """
 
 from __future__ import annotations

@@ -230,7 +230,7 @@ def robustness_checks(worst: dict, req, final_error_limit_rad: float, corners: d
     Parameters
     ----------
     worst : :func:`aggregate` of the free-motion samples (corners and Monte Carlo).
-    req : :class:`fltune.verify.requirements.Requirements`; every limit comes from it (and
+    req : :class:`fltune.stages.verify.requirements.Requirements`; every limit comes from it (and
         ``final_error_limit_rad``, a constant), never from a sample.
     final_error_limit_rad : joint error at the end that counts as converged, rad.
     corners : scenario -> :func:`aggregate` of the corner runs of that scenario (``collision``,

@@ -65,7 +65,7 @@ def decimate(t, y, n: int = MAX_POINTS):
 def detrended(t, x, mask, order: int = 2):
     """``x`` over ``mask`` minus its least-squares polynomial trend, centred on its mid-range.
 
-    The same detrend as :func:`fltune.verify.metrics.residual_vibration`, whose value is the half
+    The same detrend as :func:`fltune.stages.verify.metrics.residual_vibration`, whose value is the half
     peak-to-peak of this curve: the check passes exactly when the curve stays within +-limit.
     """
     t = np.asarray(t, dtype=float)[mask]

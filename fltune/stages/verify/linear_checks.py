@@ -12,7 +12,7 @@ of what design reported, for the nominal payload and for the ends of ``payload.m
   (``-K_s BP G`` broken at v_c), from the frequency response on a dense grid up to Nyquist
   (:func:`fltune.strain_gain.margins_from_response`);
 - the band-pass contains the first flexible mode of the joint-controlled link (K_s = 0) for every payload;
-- check kinds (:mod:`fltune.verify.checks`): the band, the strain-loop margins and the pole damping
+- check kinds (:mod:`fltune.stages.verify.checks`): the band, the strain-loop margins and the pole damping
   floor restate design's own constraints on the same model (``restated``); stability with and without
   the delay, the first-mode damping and the joint-loop margins are ``linear``;
 - the small-gain and circle-criterion status as design recorded them (informational: the paper's own
@@ -150,7 +150,7 @@ def linear_checks(models: list, params: dict, req) -> tuple[dict[str, Any], list
     ----------
     models : list of fltune.model.Model, nominal payload first.
     params : the PARAMS dict.
-    req : :class:`fltune.verify.requirements.Requirements`.
+    req : :class:`fltune.stages.verify.requirements.Requirements`.
     """
     cases = [loop_analysis(m, params) for m in models]
     delayed = [loop_analysis(m, params, delay=True, margins=False) for m in models]
