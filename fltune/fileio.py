@@ -161,23 +161,14 @@ def read_bytes_bounded(path, max_bytes: int = MAX_YAML_BYTES, what: str = "file"
         raise InputError(f"cannot read the {what} ({exc.__class__.__name__}: {exc.strerror or exc})",
                          source=str(path)) from None
     if len(raw) > max_bytes:
-        raise InputError(f"grew beyond the limit for a {what} ({max_bytes} bytes) while it was read",
+        raise InputError(f"is larger than the limit for a {what} ({max_bytes} bytes)",
                          source=str(path))
     return raw
 
 
 def read_text_bounded(path, max_bytes: int, what: str = "file") -> str:
-    """UTF-8 text of a regular file of at most ``max_bytes`` (see :func:`check_input_file`)."""
-    check_input_file(path, max_bytes, what)
-    try:
-        with open(path, "rb") as fh:
-            raw = fh.read(max_bytes + 1)
-    except OSError as exc:
-        raise InputError(f"cannot read the {what} ({exc.__class__.__name__}: {exc.strerror or exc})",
-                         source=str(path)) from None
-    if len(raw) > max_bytes:
-        raise InputError(f"is larger than the limit for a {what} ({max_bytes} bytes)",
-                         source=str(path))
+    """UTF-8 text of a regular file of at most ``max_bytes`` (see :func:`read_bytes_bounded`)."""
+    raw = read_bytes_bounded(path, max_bytes, what)
     try:
         return raw.decode("utf-8")
     except UnicodeDecodeError as exc:

@@ -99,11 +99,9 @@ def require_c_compiler(field: str = "--runtime") -> str:
 
 
 def _cache_root() -> Path:
-    d = os.environ.get("FLTUNE_CACHE_DIR")
-    if d:
-        return Path(d)
-    xdg = os.environ.get("XDG_CACHE_HOME")
-    return (Path(xdg) if xdg else Path.home() / ".cache") / "fltune"
+    """The fltune cache directory (one rule for every compiled artefact: fltune.sim.ccache)."""
+    from fltune.sim.ccache import cache_dir
+    return cache_dir()
 
 
 def build_runtime_library(files: dict[str, str], precision: str = "double") -> Path:
