@@ -192,6 +192,9 @@ def command(params_file, scenarios, report_dir, record_file, as_json, monte_carl
     from fltune.stages.verify import run_verify
 
     overrides = parse_requirements(require)
+    if runtime == "c":     # no compiler: one exit-2 line before anything runs
+        from fltune.stages.export.c_build import require_c_compiler
+        require_c_compiler()
     params, params_sha256 = load_judged_params(params_file)
     if report_dir:
         ensure_output_dir(report_dir, "--report")

@@ -241,7 +241,7 @@ def _parse_design(d: Any, src: str) -> dict:
     if bad:
         raise _fail(f"unknown design option(s) {bad}; known: {', '.join(sorted(DEFAULT_OPTIONS))}",
                     "design", src)
-    from fltune import design as D
+    from fltune.stages import design as D
     try:
         D._options(dict(d))   # the design's own validation (range and type of each option)
     except InputError as exc:
