@@ -116,8 +116,16 @@ def bandpass_from_edges(low_hz: float, high_hz: float, sample_rate_hz: float,
                     float(sample_rate_hz), np.asarray(sos, float))
 
 
+def _at_payload(payloads_kg, i: int) -> str:
+    """" at payload 0.05 kg" for entry ``i`` (empty without payloads)."""
+    if payloads_kg is None or i >= len(payloads_kg):
+        return ""
+    return f" at payload {float(payloads_kg[i]):.4g} kg"
+
+
 def size_band(first_modes_hz, second_modes_hz, sample_rate_hz: float, *, human_band_hz: float = 2.3,
-              band_ratio: float = 2.0, margin: float = 1.1) -> tuple[float, float, float]:
+              band_ratio: float = 2.0, margin: float = 1.1,
+              payloads_kg=None) -> tuple[float, float, float]:
     """Band edges (low, high, centre) in Hz from the first / second modes over the payload range.
 
     Parameters
@@ -128,6 +136,8 @@ def size_band(first_modes_hz, second_modes_hz, sample_rate_hz: float, *, human_b
     human_band_hz : upper edge of the human-interaction band (2.3 Hz in the paper, III-B).
     band_ratio : preferred half-band ratio r (edges f_c/r, f_c r).
     margin : factor by which the band must exceed the spread of first modes at each end.
+    payloads_kg : payload mass of each entry of ``first_modes_hz``, kg (optional: the messages then name
+        the payload of every frequency they quote).
 
     Raises
     ------
@@ -137,14 +147,15 @@ def size_band(first_modes_hz, second_modes_hz, sample_rate_hz: float, *, human_b
     f2 = np.asarray(second_modes_hz, float)
     nyq = sample_rate_hz / 2
     fmin, fmax = float(f1.min()), float(f1.max())
+    at_min, at_max = _at_payload(payloads_kg, int(f1.argmin())), _at_payload(payloads_kg, int(f1.argmax()))
     if fmin <= human_band_hz:
         raise InfeasibleError(
-            f"first flexible mode {fmin:.3g} Hz lies inside the human-interaction band (<= "
+            f"first flexible mode {fmin:.3g} Hz{at_min} lies inside the human-interaction band (<= "
             f"{human_band_hz:.3g} Hz): stiffen the link, reduce payload.mass_range, or lower "
             f"--human-band-hz")
     if fmax > nyq / 4:
         raise InfeasibleError(
-            f"first flexible mode {fmax:.3g} Hz is above Nyquist/4 ({nyq / 4:.3g} Hz): raise "
+            f"first flexible mode {fmax:.3g} Hz{at_max} is above Nyquist/4 ({nyq / 4:.3g} Hz): raise "
             f"controller.sample_rate to at least {8 * fmax:.4g} Hz")
     fc = math.sqrt(fmin * fmax)
     r_min = margin * math.sqrt(fmax / fmin)
@@ -156,7 +167,7 @@ def size_band(first_modes_hz, second_modes_hz, sample_rate_hz: float, *, human_b
         what = ("the human band" if r_max == r_human else
                 "the second mode" if r_max == r_two else "Nyquist/2")
         raise InfeasibleError(
-            f"no band-pass fits: first modes span {fmin:.3g}-{fmax:.3g} Hz over the payload range, "
+            f"no band-pass fits: first modes span {fmin:.3g} Hz{at_min} to {fmax:.3g} Hz{at_max}, "
             f"which needs a band ratio of {r_min:.3g} but {what} allows only {r_max:.3g}: narrow "
             f"payload.mass_range, lower --human-band-hz, or stiffen the link")
     r = min(max(band_ratio, r_min), r_max)
@@ -164,8 +175,8 @@ def size_band(first_modes_hz, second_modes_hz, sample_rate_hz: float, *, human_b
 
 
 def design_bandpass(first_modes_hz, second_modes_hz, sample_rate_hz: float, *, order: int = 2,
-                    human_band_hz: float = 2.3, band_ratio: float = 2.0) -> BandPass:
+                    human_band_hz: float = 2.3, band_ratio: float = 2.0, payloads_kg=None) -> BandPass:
     """Size (:func:`size_band`) and discretise (:func:`bandpass_from_edges`) the strain band-pass."""
     lo, hi, _ = size_band(first_modes_hz, second_modes_hz, sample_rate_hz,
-                          human_band_hz=human_band_hz, band_ratio=band_ratio)
+                          human_band_hz=human_band_hz, band_ratio=band_ratio, payloads_kg=payloads_kg)
     return bandpass_from_edges(lo, hi, sample_rate_hz, order)

@@ -131,7 +131,8 @@ def pid_constraint_violations(inertia, viscous, kp, ki, kd, *, velocity_toleranc
         v.append(f"rigid joint-loop GM {m['gm_upper_db']:.3g} dB < {gm_db:g} dB")
     if fig["bandwidth_hz"] > fig["bandwidth_limit_hz"] * (1 + 1e-9):
         v.append(f"joint bandwidth sqrt(kp/J) {fig['bandwidth_hz']:.3g} Hz > f1_min/{crossover_ratio:g} = "
-                 f"{fig['bandwidth_limit_hz']:.3g} Hz")
+                 f"{fig['bandwidth_limit_hz']:.3g} Hz (f1_min = {f1_min_hz:.3g} Hz, the lowest first flexible "
+                 f"mode over payload.mass_range)")
     return v, fig
 
 

@@ -79,3 +79,16 @@ def test_too_wide_payload_spread_is_infeasible():
 def test_odd_order_is_rejected():
     with pytest.raises(InputError, match="even band-pass order"):
         bandpass_from_edges(3.0, 13.0, 1000.0, 3)
+
+
+def test_band_errors_name_the_payload_of_every_frequency():
+    """Issue 17: every frequency that is not the nominal one names its payload."""
+    import pytest as _pytest
+    from fltune.errors import InfeasibleError
+    from fltune.filters import size_band
+    with _pytest.raises(InfeasibleError) as e:
+        size_band([2.0, 3.0], [40.0, 50.0], 1000.0, human_band_hz=2.3, payloads_kg=[0.05, 0.0])
+    assert "2 Hz at payload 0.05 kg" in str(e.value)
+    with _pytest.raises(InfeasibleError) as e:
+        size_band([5.0, 9.0], [11.0, 12.0], 1000.0, human_band_hz=2.3, payloads_kg=[0.05, 0.0])
+    assert "5 Hz at payload 0.05 kg" in str(e.value) and "9 Hz at payload 0 kg" in str(e.value)

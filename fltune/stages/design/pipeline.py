@@ -114,7 +114,7 @@ def design(model, **options) -> DesignResult:
     g = S.joint_gains(robot, ps, opt, T, delay)
     warnings += g.warnings
     md = S.modes(ps, g, H, T, delay)
-    bd = S.band(md, fs, int(opt["order"]), human, float(opt["band_ratio"]))
+    bd = S.band(md, fs, int(opt["order"]), human, float(opt["band_ratio"]), masses=ps.masses)
     cases, gain_scale = S.strain_loops(ps, md, bd, T)
     cert = S.certificates(bd, cases)
     pd0 = ps.plants[ps.i_nom]

@@ -236,12 +236,13 @@ class Band:
     analog: object
 
 
-def band(md: Modes, fs: float, order: int, human_hz: float, band_ratio: float) -> Band:
-    """Band-pass around the first modes of every payload, above the human band (eq. 32)."""
+def band(md: Modes, fs: float, order: int, human_hz: float, band_ratio: float, masses=None) -> Band:
+    """Band-pass around the first modes of every payload, above the human band (eq. 32); ``masses``
+    (kg, one per mode entry) name the payload of each frequency an error quotes."""
     from fltune.filters import design_bandpass
 
     bp = design_bandpass(md.f1_hz, md.f2_hz, fs, order=order, human_band_hz=human_hz,
-                         band_ratio=band_ratio)
+                         band_ratio=band_ratio, payloads_kg=masses)
     return Band(bp, bp.digital_ss(), bp.analog_ss())
 
 
