@@ -27,7 +27,8 @@ from fltune.stages.verify.record import BLOCK_KEYS, RECORD_FILE
 
 from test_export_fixtures import GCC, STRICT
 
-RECIPE = Path(fltune.__file__).parent / "recipes" / "carbon-tube-heavy.yaml"
+#: the bundled recipe whose designed set passes a complete verify (every scenario, full length)
+RECIPE = Path(fltune.__file__).parent / "recipes" / "pinned-hub-explicit.yaml"
 ERROR_TEXT = "this parameter set is NOT verified (FLTUNE_VERIFIED 0)"
 
 
@@ -51,8 +52,8 @@ def setup(tmp_path_factory):
     pf = tmp / "params.yaml"
     atomic_write_text(pf, dump_yaml(params))
     good, bad = tmp / "good.json", tmp / "bad.json"
-    r = _cli(["verify", pf, "--scenario", "free_motion", "--record", good])
-    assert r.exit_code == 0, f"carbon-tube-heavy free motion no longer passes verify:\n{r.stderr}"
+    r = _cli(["verify", pf, "--monte-carlo", "0", "--record", good])
+    assert r.exit_code == 0, f"pinned-hub-explicit no longer passes a complete verify:\n{r.stderr}"
     r = _cli(["verify", pf, "--scenario", "free_motion", "--require", "tip_error_m=1e-9", "--record", bad])
     assert r.exit_code == 1, r.stderr
     return tmp, params, pf, good, bad
@@ -164,15 +165,30 @@ def test_hand_made_record_is_judged_on_hash_and_verdict(setup, tmp_path):
     """Export's own checks, on a record written here: right hash and a pass -> accepted; the same
     record with another file's hash -> refused."""
     _, _, pf, _, _ = setup
+    names = ["linear.x", "free_motion.x", "collision.x", "human_push.x", "robustness.x"]
     rec = {"schema": "fltune-verification/1", "fltune_version": "0.0.0", "params_sha256": sha(pf),
-           "passed": True, "independent_checks_passed": 1, "independent_checks_total": 1,
-           "checks": [{"name": "x", "passed": True}]}
+           "passed": True, "independent_checks_passed": 5, "independent_checks_total": 5, "complete": True,
+           "verify_settings": {"scenarios": ["free_motion", "collision", "human_push", "robustness"],
+                               "time_scale": 1.0, "requirement_overrides": {}},
+           "checks": [{"name": n, "kind": "simulation", "passed": True} for n in names]}
     (tmp_path / "r.json").write_text(json.dumps(rec))
     r = _cli(["export", pf, "--verified-by", tmp_path / "r.json", "--format", "json"])
     assert r.exit_code == 0 and json.loads(r.stdout)["verification"]["record_sha256"] == sha(tmp_path / "r.json")
     (tmp_path / "r2.json").write_text(json.dumps({**rec, "params_sha256": "0" * 64}))
     r = _cli(["export", pf, "--verified-by", tmp_path / "r2.json", "--format", "json"])
     assert r.exit_code == 2 and "0" * 64 in r.stderr
+    # a passing but partial verify (a scenario subset, a short time scale, or --require overrides that
+    # can loosen a limit) is not a verification to flash: refused with the reason
+    partial = {**rec, "complete": False, "verify_settings": {**rec["verify_settings"],
+                                                             "requirement_overrides": {"tip_error_m": None}}}
+    (tmp_path / "r3.json").write_text(json.dumps(partial))
+    r = _cli(["export", pf, "--verified-by", tmp_path / "r3.json", "--format", "json"])
+    assert r.exit_code == 2 and "partial verify" in r.stderr and "tip_error_m" in r.stderr
+    # a record claiming completeness with one check (forged or truncated): malformed
+    (tmp_path / "r4.json").write_text(json.dumps({**rec, "checks": [{"passed": True}],
+                                                  "independent_checks_passed": 1, "independent_checks_total": 1}))
+    r = _cli(["export", pf, "--verified-by", tmp_path / "r4.json", "--format", "json"])
+    assert r.exit_code == 2
 
 
 # ------------------------------------------------------------------------------------- C gate

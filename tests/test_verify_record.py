@@ -65,9 +65,19 @@ def test_record_contract_keys_and_scope():
                 "checks", "fltune_version", "verify_settings"):
         assert key in rec, key
     assert rec["schema"] == RECORD_SCHEMA == "fltune-verification/1"
-    assert rec["passed"] is True and rec["complete"] is True and rec["fltune_version"] == "9.9.9"
+    # a --require override can loosen a limit: the run is not complete (not a verification to flash)
+    assert rec["passed"] is True and rec["complete"] is False and rec["fltune_version"] == "9.9.9"
     assert rec["verify_settings"]["requirement_overrides"] == {"tip_error_m": 0.001}
     assert validate_record(json.loads(json.dumps(rec))) == rec
+    full = [_check(f"{p}x", True) for p in ("linear.", "free_motion.", "collision.", "human_push.", "robustness.")]
+    whole = build_record(_verify_dict(full), "ab" * 32)
+    assert whole["complete"] is True and validate_record(json.loads(json.dumps(whole))) == whole
+    # "complete" with the checks of one scenario only: an edited or forged record
+    forged = dict(whole, checks=full[:1], independent_checks_passed=1, independent_checks_total=1)
+    with pytest.raises(InputError, match="no free_motion, collision"):
+        validate_record(json.loads(json.dumps(forged)))
+    with pytest.raises(InputError, match="name"):
+        validate_record(json.loads(json.dumps(dict(whole, checks=[{"passed": True}] * 5))))
     partial = build_record(_verify_dict(checks, scenarios=("free_motion",)), "ab" * 32)
     short = build_record(_verify_dict(checks, time_scale=0.3), "ab" * 32)
     assert partial["complete"] is False and short["complete"] is False

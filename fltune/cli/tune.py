@@ -315,13 +315,16 @@ def export_stage(params: dict, params_bytes: bytes, record: dict, record_bytes: 
 
     block = verification_block(sha256_hex(params_bytes), record, sha256_hex(record_bytes))
     n_fail, n_all = failed_check_count(record), len(record.get("checks", []))
-    if record["passed"]:
+    if record["passed"] and record.get("complete", False):
         return write_export_set(params, export_dir, source="params.yaml", verification=block), ""
+    why = (f"verify failed ({n_fail} of {n_all} checks)" if not record["passed"] else
+           "verify passed but was partial (a scenario subset, --time-scale below 1 or --require "
+           "overrides): not a verification for flashing")
     if allow_unverified:
         files = write_export_set(params, export_dir, source="params.yaml", verification=block)
-        return files, (f"tune: verify failed ({n_fail} of {n_all} checks): exports written UNVERIFIED "
+        return files, (f"tune: {why}: exports written UNVERIFIED "
                        f"(--allow-unverified; passed: false, FLTUNE_VERIFIED 0) in {shown_dir or export_dir}")
     stale = remove_export_set(export_dir)
-    return [], (f"tune: verify failed ({n_fail} of {n_all} checks): NO export written"
+    return [], (f"tune: {why}: NO export written"
                 f"{f' (removed {len(stale)} stale export files)' if stale else ''}; "
                 f"--allow-unverified writes them marked unverified")

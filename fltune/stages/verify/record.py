@@ -106,7 +106,10 @@ def build_record(verify: dict[str, Any], params_sha256: str, *, params_file: str
     settings = dict(verify.get("settings", {}))
     settings["requirement_overrides"] = dict(requirement_overrides or {})
     scen = list(settings.get("scenarios", []))
-    complete = set(_ALL_SCENARIOS) <= set(scen) and float(settings.get("time_scale", 1.0)) == 1.0
+    # complete: every scenario, full length, and the robot file's own requirements (an override on the
+    # command line can loosen a limit, so a run with one does not verify a set for flashing)
+    complete = (set(_ALL_SCENARIOS) <= set(scen) and float(settings.get("time_scale", 1.0)) == 1.0
+                and not settings["requirement_overrides"])
     counts = count_checks(checks)
     passed = bool(verify.get("passed")) and bool(checks) and all(c.get("passed") is True for c in checks)
     return {
@@ -138,6 +141,10 @@ def metrics_with_record(verify: dict[str, Any], record: dict[str, Any]) -> dict[
 
 def _fail(msg: str, source: str, field: str | None = None) -> InputError:
     return InputError(f"{msg} (not a valid {RECORD_SCHEMA} record)", field=field, source=source)
+
+
+#: check-name prefixes every complete verify run produces
+_CHECK_PREFIXES = ("linear.", "free_motion.", "collision.", "human_push.", "robustness.")
 
 
 def validate_record(data: Any, source: str = "<record>") -> dict[str, Any]:
@@ -178,6 +185,21 @@ def validate_record(data: Any, source: str = "<record>") -> dict[str, Any]:
                     "passed")
     if not isinstance(data.get("fltune_version"), str):
         raise _fail(f"must be a string, got {data.get('fltune_version')!r}", source, "fltune_version")
+    if not isinstance(data.get("complete"), bool):
+        raise _fail(f"must be true or false, got {data.get('complete')!r}", source, "complete")
+    if not isinstance(data.get("verify_settings"), dict):
+        raise _fail("must be the verify settings (a JSON object)", source, "verify_settings")
+    from .checks import KINDS
+    for i, c in enumerate(checks):
+        if not isinstance(c.get("name"), str) or c.get("kind", "simulation") not in KINDS:
+            raise _fail(f"must each have a name and a valid kind ({', '.join(KINDS)}); check {i} has "
+                        f"name {c.get('name')!r}, kind {c.get('kind')!r}", source, "checks")
+    if data["complete"]:     # a complete run judged every scenario: its checks say so
+        names = [c["name"] for c in checks]
+        missing = [p for p in _CHECK_PREFIXES if not any(n.startswith(p) for n in names)]
+        if missing:
+            raise _fail(f"says complete: true but has no {', '.join(m.rstrip('.') for m in missing)} "
+                        f"checks", source, "complete")
     return data
 
 
@@ -215,7 +237,7 @@ def verification_block(params_sha256: str | None, record: dict[str, Any] | None 
                 "params_sha256": params_sha256, "record_sha256": None, "fltune_version": None}
     if params_sha256 is not None and record["params_sha256"] != params_sha256:
         raise ValueError("record does not judge these params")  # accept_record names files; safety net
-    return {"passed": bool(record["passed"]),
+    return {"passed": bool(record["passed"]) and bool(record.get("complete", False)),
             "independent_checks_passed": int(record["independent_checks_passed"]),
             "independent_checks_total": int(record["independent_checks_total"]),
             "params_sha256": record["params_sha256"], "record_sha256": record_sha256,
@@ -244,6 +266,13 @@ def accept_record(record_bytes: bytes, params_bytes: bytes, *, record_source: st
                          f"sha256 {p_sha}: the file is not the one verify judged (re-run fltune verify "
                          f"{params_source} --record {record_source})", source=record_source,
                          field="params_sha256")
+    if record["passed"] and not record["complete"]:
+        st = record["verify_settings"]
+        raise InputError(f"is a partial verify of {params_source} (scenarios {st.get('scenarios')}, time "
+                         f"scale {st.get('time_scale')}, requirement overrides "
+                         f"{st.get('requirement_overrides') or 'none'}): a verified export needs every "
+                         f"scenario at full length with the robot file's own requirements (fltune verify "
+                         f"{params_source} --record {record_source})", source=record_source, field="complete")
     if not record["passed"]:
         n_ind = record["independent_checks_total"] - record["independent_checks_passed"]
         raise InputError(f"verify FAILED for {params_source} ({failed_check_count(record)} of "
