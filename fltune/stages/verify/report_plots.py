@@ -100,6 +100,14 @@ def _limit(ax, value, gid, label, symmetric=True, ls="--"):
         ln.set_gid(f"limit:{gid}")
 
 
+def _band(ax, t0, t1, centre, check, label):
+    """Dashed recovery band centre +- check.limit between t0 and t1 (angles in deg; gid names the check)."""
+    for sgn in (1, -1):
+        ln, = ax.plot([t0, t1], [(centre + sgn * check.limit) * _DEG] * 2, color=LIMIT_COLOR, ls="--",
+                      lw=1.0, zorder=5, label=label if sgn > 0 else None)
+        ln.set_gid(f"limit:{check.name}")
+
+
 def _lines(ax, runs: dict, fn, scale=1.0):
     for key in draw_order(runs):
         s = runs[key]
@@ -294,11 +302,7 @@ def _collision(result, params, chk) -> list[ReportFigure]:
     fin = m.get("final_angle_rad")
     if oc and fin is not None and t_rel is not None:
         t_end = float(runs[next(iter(runs))]["t"][-1])
-        for sgn in (1, -1):
-            ln, = ax[0].plot([t_rel, t_end], [(fin + sgn * oc.limit) * _DEG] * 2, color=LIMIT_COLOR, ls="--",
-                             lw=1.0, zorder=5,
-                             label=f"recovery band: final angle ±{oc.limit * _DEG:.3g} deg" if sgn > 0 else None)
-            ln.set_gid(f"limit:{oc.name}")
+        _band(ax[0], t_rel, t_end, fin, oc, f"recovery band: final angle ±{oc.limit * _DEG:.3g} deg")
     _lines(ax[1], runs, lambda s: s["theta_dot"])
     vc = chk.get(f"{fl}.max_free_joint_velocity_rad_s")
     if vc:
@@ -391,11 +395,7 @@ def _human_push(result, params, chk) -> list[ReportFigure]:
     if oc and s0 is not None and lp and d.get("cyclic_t_s"):
         t_cyc = d["cyclic_t_s"][0]
         target = E.final_value(s0["t"], s0["theta"], 0.5, t_cyc)
-        for sgn in (1, -1):
-            ln, = ax[0].plot([lp["t_release_s"], t_cyc], [(target + sgn * oc.limit) * _DEG] * 2, color=LIMIT_COLOR,
-                             ls="--", lw=1.0, zorder=5,
-                             label=f"recovery band ±{oc.limit * _DEG:.3g} deg" if sgn > 0 else None)
-            ln.set_gid(f"limit:{oc.name}")
+        _band(ax[0], lp["t_release_s"], t_cyc, target, oc, f"recovery band ±{oc.limit * _DEG:.3g} deg")
     _lines(ax[1], runs, lambda s: s["theta_dot"])
     vc = chk.get(f"{fl}.max_recovery_velocity_rad_s")
     if vc:
