@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from fltune.cli.common import echo_err, handle_errors, verbosity_options, write_output
+from fltune.cli.common import echo_err, handle_errors, verbosity, verbosity_options, write_output
 
 __all__ = ["command"]
 
@@ -55,16 +55,26 @@ def command(model_file, output, as_json, plots, certified, filter_order, human_b
     Without -o the YAML (JSON with --json) goes to stdout and the summary table to stderr; with -o the
     set goes to the file and the summary to stdout (--json still prints the JSON on stdout). The set
     is validated (fltune.params.validate_params) before anything is written: a set design cannot
-    validate is exit 2 with the reason.
+    validate is exit 2 with the reason. Each design step prints a line on stderr as it starts and as
+    it ends, with its time (-q silences them, -v describes each step's result); bad input is refused
+    before the first of them, with one error line.
     """
+    from fltune.cli.progress import StepProgress
     from fltune.stages.design import design
     from fltune.fileio import dump_json, dump_yaml
     from fltune.model import load_model
 
     model = load_model(model_file)
-    res = design(model, order=filter_order, human_band_hz=human_band_hz, band_ratio=band_ratio,
-                 certified=certified, payload_points=payload_points, n_modes=n_modes, delay=delay,
-                 damping_floor=damping_floor, vc_fraction=vc_fraction,
+    # outputs proved writable before any work, so a bad path is one error line and nothing else
+    if output:
+        _probe_file(output, "--output")
+    if plots:
+        _probe_dir(plots, "--plots")
+    progress = StepProgress("design", enabled=verbosity() >= 0, verbose=verbosity() >= 1)
+    t0 = progress.clock()
+    res = design(model, progress=progress, order=filter_order, human_band_hz=human_band_hz,
+                 band_ratio=band_ratio, certified=certified, payload_points=payload_points,
+                 n_modes=n_modes, delay=delay, damping_floor=damping_floor, vc_fraction=vc_fraction,
                  keep_strain_gain=keep_strain_gain, pid=pid_mode, circle=not no_circle)
     params = res.params
     from fltune.params import validate_params
@@ -72,9 +82,11 @@ def command(model_file, output, as_json, plots, certified, filter_order, human_b
     text = dump_json(params) if as_json else dump_yaml(params)
     if plots:
         from fltune.stages.design import write_plots
-        _guard(lambda: write_plots(res, plots), plots, "--plots")
+        with progress.step("plots"):
+            _guard(lambda: write_plots(res, plots), plots, "--plots")
     if output:
         _guard(lambda: write_output(output, text), output, "--output")
+    progress.line(f"finished: {len(progress.timings)} steps in {progress.clock() - t0:.1f} s")
     if as_json or not output:
         click.echo(text, nl=False)
     # the summary on stdout when the set went to a file, else on stderr; warnings always on stderr
@@ -82,6 +94,43 @@ def command(model_file, output, as_json, plots, certified, filter_order, human_b
     show(summary({**params, "warnings": []}))
     for w in params.get("warnings", []):
         echo_err(f"  warning: {w}")
+
+
+def _probe_file(path, option: str) -> None:
+    """InputError (exit 2) unless a file can be created beside ``path`` (nothing is left behind)."""
+    import tempfile
+    from pathlib import Path
+
+    from fltune.errors import InputError
+    p = Path(path)
+    if p.is_dir():
+        raise InputError("is a directory; give a file name", field=option, source=str(path))
+    try:
+        with tempfile.TemporaryFile(dir=p.parent if str(p.parent) else "."):
+            pass
+    except OSError as exc:
+        raise InputError(f"cannot write ({exc.strerror or exc})", field=option,
+                         source=str(path)) from None
+
+
+def _probe_dir(path, option: str) -> None:
+    """InputError (exit 2) unless ``path`` is, or can be created as, a writable directory (not created
+    here: a design that fails leaves no empty directory)."""
+    import tempfile
+    from pathlib import Path
+
+    from fltune.errors import InputError
+    p = Path(path).absolute()
+    while not p.exists() and p.parent != p:
+        p = p.parent
+    try:
+        if not p.is_dir():
+            raise NotADirectoryError(20, "Not a directory")
+        with tempfile.TemporaryFile(dir=p):
+            pass
+    except OSError as exc:
+        raise InputError(f"cannot write ({exc.strerror or exc})", field=option,
+                         source=str(path)) from None
 
 
 def _guard(write, path, option: str) -> None:

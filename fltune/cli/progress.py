@@ -3,7 +3,8 @@
 Two things are reported:
 
 - **steps** (``with progress.step("design"):``): one line when the step starts and one when it ends,
-  with its wall time (``tune: design ...`` / ``tune: design done (11.7 s)``);
+  with its wall time (``tune: design ...`` / ``tune: design done (11.7 s)``); ``detail(text)`` adds an
+  indented line with ``-v`` (``fltune design`` describes each design step's result);
 - **simulations** as a count (verify's progress protocol: ``progress(total=N)`` once, then
   ``progress(1, label)`` after each finished task).
 
@@ -78,6 +79,11 @@ class StepProgress:
         if self.enabled:
             self.close_bar()
             click.echo(f"{self.prefix}: {text}", file=self.stream)
+
+    def detail(self, text: str) -> None:
+        """A detail line (indented), only with ``-v``."""
+        if self.verbose:
+            self.line(f"  {text}")
 
     # ------------------------------------------------------------------------------------ steps
     @contextlib.contextmanager

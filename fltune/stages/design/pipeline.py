@@ -75,11 +75,14 @@ def _human_band(robot, opt) -> float:
     return float(human)
 
 
-def design(model, **options) -> DesignResult:
+def design(model, progress=None, **options) -> DesignResult:
     """Same as :func:`design_parameters` but keeps the step results (for plots and reports).
 
     Steps (docs/design.md): payload set -> joint gains -> modes -> band -> strain loops ->
-    certificates -> K_s -> margins -> deflection map.
+    certificates -> K_s -> margins -> deflection map. ``progress`` (optional, an object with a
+    ``step(name)`` context manager, e.g. ``fltune.cli.progress.StepProgress``) reports each step as it
+    starts and ends (:mod:`fltune.stages.design.reported`); nothing is reported before the options
+    and the requirements are validated.
     """
     from fltune.stages.design import steps as S
     from fltune.stages.design.options import validate_options
@@ -104,6 +107,8 @@ def design(model, **options) -> DesignResult:
         warnings.append(f"controller.delay_samples = {delay}: the design model holds one sample of "
                         f"torque delay (the joint-auto-PID screening uses all {delay})")
     signal = robot_signal(robot)
+    from fltune.stages.design.reported import reported_steps
+    S = reported_steps(S, progress)   # inputs validated: from here on each step reports (progress hook)
 
     ps = S.payload_set(model, int(opt["payload_points"]), n_modes)
     f1_clamped_max = max(pd.omega[0] for pd in ps.plants) / (2 * math.pi)
