@@ -5,8 +5,8 @@
 thin shell over the same library calls; each result has ``to_dict()`` (the JSON the matching command
 prints with ``--json``) and, where a step draws something, ``figures()`` returning matplotlib figures.
 
-Example
--------
+Examples
+--------
 >>> import fltune
 >>> model = fltune.identify("recipes/paper-al-beam.yaml").model        # doctest: +SKIP
 >>> d = fltune.design(model)                                          # doctest: +SKIP

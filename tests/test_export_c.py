@@ -114,6 +114,8 @@ def test_float_runtime_within_tolerance_no_drift(long_run):
     tol_th = 2 * math.pi / 40000 / 8
     d_tau = np.abs(c["torque_nm"] - py["torque_nm"])
     d_thp = np.abs(c["proxy_angle_rad"] - py["proxy_angle_rad"])
+    print(f"\nfloat runtime vs Python: max |dtau| {d_tau.max():.2g} N m (bound {tol_tau:.2g} N m), "
+          f"max |dproxy| {d_thp.max():.2g} rad (bound {tol_th:.2g} rad)")   # docs/firmware-integration.md
     assert np.all(np.isfinite(c["torque_nm"]))
     assert d_tau.max() <= tol_tau, (d_tau.max(), tol_tau)
     assert d_thp.max() <= tol_th, (d_thp.max(), tol_th)

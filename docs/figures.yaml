@@ -1,0 +1,362 @@
+# Every measured figure quoted in the docs, and the test or benchmark that prints it (issue 17).
+# Checked by tests/test_docs_figures.py; the rules are in docs/developer-guide.md, "Figures in the docs".
+#
+# kind computed : recomputed by the default test run (`value`: an expression over the providers of
+#                 tests/test_docs_figures.py) and compared at the docs' rounding; `number` picks the
+#                 number in `text` when it is not the first one.
+# kind simulated: a verify result; tests/benchmarks/bench_docs_figures.py (opt-in) runs `fltune tune`
+#                 on the paper recipe (and `fltune verify` on the --pid auto set) and compares the same way.
+# kind measured : a time or a rate a benchmark prints (`label`: text the benchmark prints); the row or
+#                 sentence is the key, so its values may be re-measured without touching this file.
+x-computed: &C tests/test_docs_figures.py::test_computed_figures_match_the_docs
+x-simulated: &S tests/benchmarks/bench_docs_figures.py::test_simulated_figures_match_the_docs
+
+figures:
+# ------------------------------------------------------------------------------------------- README
+- {page: README.md, kind: computed, node: *C, text: "K_s = 699 chosen by design",
+   value: 'paper["strain_feedback"]["gain"]'}
+- {page: README.md, kind: simulated, node: *S, text: "bounds the proxy exactly (3.000 rad/s)",
+   value: 'metrics["scenarios"]["free_motion"]["fl-vb-psmc"]["max_proxy_velocity_rad_s"]'}
+- {page: README.md, kind: computed, node: *C, text: "0.109 kg m^2 joint", value: 'model["rigid"]["inertia_kg_m2"]'}
+- {page: README.md, kind: simulated, node: *S, text: "reach 3.36 rad/s in free motion",
+   value: 'checks["free_motion.fl-vb-psmc.max_joint_velocity_rad_s"]'}
+- {page: README.md, kind: simulated, node: *S, text: "V + 5 % = 3.15", number: "3.15",
+   value: 'metrics["requirements"]["max_joint_speed_rad_s"]["value"] * 1.05'}
+- {page: README.md, kind: computed, node: *C, text: "design predicts 1.17 V",
+   value: 'paper["vbpsmc"]["pid_checks"]["velocity_peak_ratio"]'}
+- {page: README.md, kind: simulated, node: *S, text: "joint 0.34 deg into its end stop",
+   value: 'math.degrees(checks["human_push.fl-vb-psmc.joint_range_exceeded_rad"])'}
+- {page: README.md, kind: simulated, node: *S, text: "overshoots by 1.005 deg",
+   value: 'math.degrees(checks["collision.fl-vb-psmc.recovery_overshoot_rad"])'}
+- {page: README.md, kind: simulated, node: *S, text: "(2.3 deg at the worst corner)",
+   value: 'math.degrees(checks["robustness.collision.recovery_overshoot_rad"])'}
+- {page: README.md, kind: simulated, node: *S, text: "the slowest pole has 0.00231",
+   value: 'checks["robustness.min_damping_ratio"]'}
+- {page: README.md, kind: simulated, node: *S, text: "structural damping of about 0.0054",
+   value: 'sensitivity("link.damping_ratio")["flips_at"]["robustness.min_damping_ratio"]'}
+- {page: README.md, kind: computed, node: *C, text: "stays within 2 mm", value: 'robot.requirements["tip_error_m"] * 1e3'}
+- {page: README.md, kind: simulated, node: *S, text: "worst 1.2 mm over 19", value: 'checks["robustness.tip_error_max_m"] * 1e3'}
+- {page: README.md, kind: simulated, node: *S, text: "5.9 mm if the runtime is told the nominal payload",
+   value: 'metrics["scenarios"]["robustness"]["worst"]["tip_error_max_m_nominal_payload"]["value"] * 1e3'}
+- {page: README.md, kind: computed, node: *C, text: "Through a 30 Hz load cell", value: 'robot.requirements["load_cell_bandwidth_hz"]'}
+- {page: README.md, kind: simulated, node: *S, text: "contact-force peak is 28 % below", value: 'claim(4)["peak"] * 100'}
+- {page: README.md, kind: simulated, node: *S, text: "contact impulse only 3 %", value: 'claim(4)["impulse"] * 100'}
+- {page: README.md, kind: computed, node: *C, text: "kd 10.94, whose rigid coupling peaks at 1.016 V", number: "1.016",
+   value: 'paper["vbpsmc"]["pid_auto"]["velocity_peak_ratio"]'}
+- {page: README.md, kind: computed, node: *C, text: "(`--pid auto`: kp 24, ki 10.77,", number: "10.77",
+   value: 'paper["vbpsmc"]["pid_auto"]["ki"]'}
+- {page: README.md, kind: computed, node: *C, text: "kd 10.94, whose", value: 'paper["vbpsmc"]["pid_auto"]["kd"]'}
+- {page: README.md, kind: measured, node: tests/benchmarks/bench_verify.py::test_bench_verify_and_tune,
+   text: "on an idle 2-core machine", label: "fltune tune (default: Monte Carlo 16, 1 job)"}
+# ---------------------------------------------------------------------------------------- design.md
+- {page: docs/design.md, kind: computed, node: *C, text: "payload 0 kg (GM 0.944 dB",
+   value: 'paper["strain_feedback"]["user_gain"]["first_violation"]["payload_mass_kg"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "(GM 0.944 dB", number: "0.944",
+   value: 'float(paper["strain_feedback"]["user_gain"]["first_violation"]["detail"].split()[1])'}
+- {page: docs/design.md, kind: computed, node: *C, text: "3500 per payload (0 / 0.0125 / 0.02 / 0.025 / 0.0375 / 0.05 kg)",
+   number: "0.05", value: 'paper_keep["per_payload"][-1]["payload_mass_kg"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "GM 0.9 / 7.0 / 8.2 / 8.8 / 8.2 / 7.6 dB", number: "7.6",
+   value: 'paper_keep["per_payload"][-1]["strain_loop_gm_db"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "GM 0.9 / 7.0 / 8.2 / 8.8 / 8.2 / 7.6 dB", number: "0.9",
+   value: 'paper_keep["per_payload"][0]["strain_loop_gm_db"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "PM 2.3 / 25 / 33 / 38 / 38 / 28 deg", number: "28",
+   value: 'paper_keep["per_payload"][-1]["strain_loop_pm_deg"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "PM 2.3 / 25 / 33 / 38 / 38 / 28 deg", number: "2.3",
+   value: 'paper_keep["per_payload"][0]["strain_loop_pm_deg"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "k1 = 0.205 continuous", value: 'paper["certificates"]["circle"]["sector_lower"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "0.237 discrete", value: 'paper["certificates"]["circle_discrete"]["sector_lower"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "(demand bounds 38.5", value: 'paper["certificates"]["circle"]["torque_demand_bound_nm"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "and 33.3 N m)", value: 'paper["certificates"]["circle_discrete"]["torque_demand_bound_nm"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "overshoot V by 17.3 %",
+   value: '(paper["vbpsmc"]["pid_checks"]["velocity_peak_ratio"] - 1) * 100'}
+- {page: docs/design.md, kind: computed, node: *C, text: "sqrt(kp/J) = 5.9 Hz", value: 'paper["vbpsmc"]["pid_checks"]["bandwidth_hz"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "against the 4.7 Hz first mode",
+   value: '2 * paper["vbpsmc"]["pid_checks"]["bandwidth_limit_hz"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "auto gives kp 24.0", value: 'paper_auto["vbpsmc"]["kp"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "ki 10.8, kd 10.9 (rigid", value: 'paper_auto["vbpsmc"]["ki"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "kd 10.9 (rigid", value: 'paper_auto["vbpsmc"]["kd"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "overshoot 1.6 %, rigid PM 80 deg",
+   value: '(paper_auto["vbpsmc"]["pid_checks"]["velocity_peak_ratio"] - 1) * 100'}
+- {page: docs/design.md, kind: computed, node: *C, text: "rigid PM 80 deg", value: 'paper_auto["vbpsmc"]["pid_checks"]["pm_deg"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "GM 20 dB;", value: 'paper_auto["vbpsmc"]["pid_checks"]["gm_db"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "full loop PM 74 deg", value: 'paper_auto["margins"]["joint_loop"]["pm_deg"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "GM 17.5 dB; K_s", value: 'paper_auto["margins"]["joint_loop"]["gm_db"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "K_s then 1315", value: 'paper_auto["strain_feedback"]["gain"]'}
+- {page: docs/design.md, kind: simulated, node: *S, text: "free motion 3.10 rad/s",
+   value: 'auto_checks["free_motion.fl-vb-psmc.max_joint_velocity_rad_s"]'}
+- {page: docs/design.md, kind: simulated, node: *S, text: "(limit 3.15)",
+   value: 'auto_metrics["requirements"]["max_joint_speed_rad_s"]["value"] * 1.05'}
+- {page: docs/design.md, kind: simulated, node: *S, text: "robustness 3.13 rad/s",
+   value: 'auto_checks["robustness.max_joint_velocity_rad_s"]'}
+- {page: docs/design.md, kind: simulated, node: *S, text: "robust tip error 2.00 mm", value: 'auto_checks["robustness.tip_error_max_m"] * 1e3'}
+- {page: docs/design.md, kind: computed, node: *C, text: "(at its 2 mm limit)", value: 'robot.requirements["tip_error_m"] * 1e3'}
+- {page: docs/design.md, kind: simulated, node: *S, text: "(0.033 and 0.042 rad against 0.017)",
+   value: 'auto_checks["collision.fl-vb-psmc.recovery_overshoot_rad"]'}
+- {page: docs/design.md, kind: simulated, node: *S, text: "(0.033 and 0.042 rad against 0.017)",
+   value: 'auto_checks["human_push.fl-vb-psmc.recovery_overshoot_rad"]', number: "0.042"}
+- {page: docs/design.md, kind: simulated, node: *S, text: "(0.033 and 0.042 rad against 0.017)",
+   value: 'auto_metrics["requirements"]["recovery_overshoot_rad"]["value"]', number: "0.017"}
+- {page: docs/design.md, kind: simulated, node: *S, text: "speed (3.84 rad/s)",
+   value: 'auto_checks["human_push.fl-vb-psmc.max_recovery_velocity_rad_s"]'}
+- {page: docs/design.md, kind: simulated, node: *S, text: "9 of 28 independent checks fail",
+   value: 'auto_metrics["independent_checks_total"] - auto_metrics["independent_checks_passed"]'}
+- {page: docs/design.md, kind: simulated, node: *S, text: "paper's gains: 11 of 28",
+   value: 'metrics["independent_checks_total"] - metrics["independent_checks_passed"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "(J = 0.1086 kg m^2", value: 'model["rigid"]["inertia_kg_m2"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "the ratio is 1.17", value: 'paper["checks"]["joint_speed_peak_ratio_rigid"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "(paper recipe: 9 rows,", value: 'len(paper["deflection"]["payload_schedule"]["payload_kg"])'}
+- {page: docs/design.md, kind: computed, node: *C, text: "9 rows, 6.3e-7 rad", number: "6.3e-7",
+   value: 'paper["deflection"]["payload_schedule"]["max_interpolation_error_rad"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "with the nominal map up to 5.3 mm", number: "5.3",
+   value: '1e3 * model["gravity"]["length_m"] * max(abs(a - b) for a, b in zip(paper["deflection"]["payload_schedule"]["offset_rad"][-1], paper["deflection"]["table"]["offset_rad"]))'}
+- {page: docs/design.md, kind: computed, node: *C, text: "(at 0.05 kg), with scheduling", value: 'paper["deflection"]["payload_schedule"]["payload_kg"][-1]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "band-pass      3.279 - 13.117 Hz", value: 'paper_one["filter"]["low_hz"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "3.279 - 13.117 Hz, centre", number: "13.117", value: 'paper_one["filter"]["high_hz"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "centre 6.558 Hz", value: 'paper_one["filter"]["center_hz"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "K_s            1034.3", value: 'paper_one["strain_feedback"]["gain"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "|K_s| < 297.76", value: 'paper_one["strain_feedback"]["small_gain_bound"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "zeta 0.0414 -> 0.1829", value: 'paper_one["strain_feedback"]["damping_ratio_open"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "0.0414 -> 0.1829 (nominal)", number: "0.1829", value: 'paper_one["strain_feedback"]["damping_ratio"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "the first mode spans 4.7-10.6 Hz", number: "4.7",
+   value: 'min(r["first_mode_hz"] for r in paper["per_payload"])'}
+- {page: docs/design.md, kind: computed, node: *C, text: "the first mode spans 4.7-10.6 Hz", number: "10.6",
+   value: 'max(r["first_mode_hz"] for r in paper["per_payload"])'}
+- {page: docs/design.md, kind: computed, node: *C, text: "the band widens to 3.5-14.1 Hz", number: "3.5", value: 'paper["filter"]["low_hz"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "the band widens to 3.5-14.1 Hz", number: "14.1", value: 'paper["filter"]["high_hz"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "binds (K_s = 699)", value: 'paper["strain_feedback"]["gain"]'}
+- {page: docs/design.md, kind: measured, node: tests/benchmarks/bench_design.py::test_bench_designed_gain_in_nonlinear_simulation,
+   text: "residual strain RMS 0.6-1.6 s is", label: "RMS 0.6-1.6 s"}
+- {page: docs/design.md, kind: measured, node: tests/benchmarks/bench_design.py::test_bench_designed_gain_in_nonlinear_simulation,
+   text: "lower); the linear design predicts zeta", label: "residual RMS ratio"}
+- {page: docs/design.md, kind: measured, node: tests/benchmarks/bench_design.py::test_bench_design_wall_time,
+   text: "- Wall time (2-core machine", label: "fltune design paper-al-beam"}
+- {page: docs/design.md, kind: measured, node: tests/benchmarks/bench_design.py::test_bench_design_wall_time,
+   text: "without the circle LMI)", label: "5-point payload range"}
+- {page: docs/design.md, kind: computed, node: *C, text: "nominal alone 971", value: 'paper["strain_feedback"]["optimum_nominal_payload"]["gain"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "(feasible up to 2538", value: 'paper["strain_feedback"]["optimum_nominal_payload"]["feasible_max_gain"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "over 0-0.05 kg 699", number: "699", value: 'paper["strain_feedback"]["gain"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "over 0-0.05 kg 699", number: "0.05", value: 'paper["per_payload"][-1]["payload_mass_kg"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "(feasible up to 708", value: 'paper["strain_feedback"]["feasible_max_gain"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "margins at 0 kg.", value: 'paper["strain_feedback"]["user_gain"]["first_violation"]["payload_mass_kg"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "about 2.5x the small-gain bound", value: 'paper["strain_feedback"]["gain"] / paper["strain_feedback"]["small_gain_bound"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "(699 against 281;", value: 'paper["strain_feedback"]["gain"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "against 281;", value: 'paper["strain_feedback"]["small_gain_bound"]'}
+- {page: docs/design.md, kind: computed, node: *C, text: "3.5x with the nominal",
+   value: 'paper_one["strain_feedback"]["gain"] / paper_one["strain_feedback"]["small_gain_bound"]'}
+# ------------------------------------------------------------------------------ theory-controllers.md
+- {page: docs/theory-controllers.md, kind: computed, node: *C, text: "that is 1.5 N m against",
+   value: 'recipe("carbon-tube-heavy").controller.pid.kd * 2 * math.pi / (recipe("carbon-tube-heavy").joint.encoder_counts * recipe("carbon-tube-heavy").joint.gear_ratio) * recipe("carbon-tube-heavy").controller.sample_rate_hz'}
+- {page: docs/theory-controllers.md, kind: computed, node: *C, text: "against 0.59 N m",
+   value: 'recipe("carbon-tube-heavy").controller.pid.kd * 2 * math.pi / (recipe("carbon-tube-heavy").joint.encoder_counts * recipe("carbon-tube-heavy").joint.gear_ratio) / (1 / (2 * math.pi * recipe("carbon-tube-heavy").controller.derivative_filter_hz) + 1 / recipe("carbon-tube-heavy").controller.sample_rate_hz)'}
+- {page: docs/theory-controllers.md, kind: computed, node: *C, text: "(a 200 Hz filter at 2 kHz)",
+   value: 'recipe("carbon-tube-heavy").controller.derivative_filter_hz'}
+- {page: docs/theory-controllers.md, kind: computed, node: *C, text: "filter at 2 kHz)",
+   value: 'recipe("carbon-tube-heavy").controller.sample_rate_hz / 1e3'}
+# ---------------------------------------------------------------------------- theory-modal-model.md
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "mode 4 (318.7 Hz) is flagged with 5 modes", number: "318.7",
+   value: 'identified("paper-al-beam", 5)["modes"][3]["frequency_hz"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "flagged with 5 modes (0.6 %)", number: "0.6",
+   value: '100 * identified("paper-al-beam", 5)["modes"][3]["gauge_curvature_ratio"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "seen at 88 %, 58 % and 29 %", number: "88",
+   value: '100 * model["modes"][0]["gauge_curvature_ratio"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "seen at 88 %, 58 % and 29 %", number: "58",
+   value: '100 * model["modes"][1]["gauge_curvature_ratio"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "seen at 88 %, 58 % and 29 %", number: "29",
+   value: '100 * model["modes"][2]["gauge_curvature_ratio"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "| f_1..3 clamped | 6.5648, 51.565, 156.009 Hz", number: "6.5648",
+   value: 'model["clamped_modes"][0]["frequency_hz"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "| f_1..3 clamped | 6.5648, 51.565, 156.009 Hz", number: "51.565",
+   value: 'model["clamped_modes"][1]["frequency_hz"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "| f_1..3 clamped | 6.5648, 51.565, 156.009 Hz", number: "156.009",
+   value: 'model["clamped_modes"][2]["frequency_hz"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "6.8592, 51.608, 156.024 Hz |", number: "6.8592",
+   value: 'model["clamped_modes"][0]["pinned_hub_frequency_hz"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "6.8592, 51.608, 156.024 Hz |", number: "51.608",
+   value: 'model["clamped_modes"][1]["pinned_hub_frequency_hz"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "6.8592, 51.608, 156.024 Hz |", number: "156.024",
+   value: 'model["clamped_modes"][2]["pinned_hub_frequency_hz"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "(J_h = 0.0993 kg m^2)",
+   value: 'model["rigid"]["hub_inertia_kg_m2"] + model["rigid"]["reflected_rotor_inertia_kg_m2"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "| lambda_1..3 (clamped) | 1.480667, 4.149754, 7.218072", number: "1.480667",
+   value: 'model["clamped_modes"][0]["lam"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "| lambda_1..3 (clamped) | 1.480667, 4.149754, 7.218072", number: "7.218072",
+   value: 'model["clamped_modes"][2]["lam"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "| participation_1, k_stat_1 | 0.09553 sqrt(kg) m, 0.2206 sqrt(kg)",
+   number: "0.09553", value: 'model["modes"][0]["participation"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "| participation_1, k_stat_1 | 0.09553 sqrt(kg) m, 0.2206 sqrt(kg)",
+   number: "0.2206", value: 'model["modes"][0]["gravity_load_factor"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "| strain_1, k_dyn,1 | 0.1003 1/(sqrt(kg) m), -9.58e-3 strain/rad",
+   number: "0.1003", value: 'model["modes"][0]["strain_per_modal_coordinate"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "| strain_1, k_dyn,1 | 0.1003 1/(sqrt(kg) m), -9.58e-3 strain/rad",
+   number: "-9.58e-3", value: 'model["modes"][0]["k_dyn"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "| rigid inertia | 0.10864 kg m^2", value: 'model["rigid"]["inertia_kg_m2"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "| gravity torque c | 0.22524 N m |", value: 'model["rigid"]["gravity_torque_nm"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "| w_L(0), w'_L(0) | -7.028 mm", number: "-7.028", value: '1e3 * model["gravity"]["tip_deflection_m"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "-7.028 mm, -0.01993 rad |", number: "-0.01993", value: 'model["gravity"]["tip_slope_rad"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "| static gauge strain | -133.4 microstrain |", value: '1e6 * model["gravity"]["static_strain_at_gauge"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "| 0.014054 rad, 0.014056 rad, 9.96e-5 rad", number: "0.014054", value: 'model["gravity"]["joint_offset_rad"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "| 0.014054 rad, 0.014056 rad, 9.96e-5 rad", number: "0.014056", value: 'model["gravity"]["coefficient_rad"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "| 0.014054 rad, 0.014056 rad, 9.96e-5 rad", number: "9.96e-5", value: 'model["gravity"]["first_order_max_error_rad"]'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "12 x 3.2 mm aluminium", number: "12", value: '1e3 * robot.link.section.width_m'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "12 x 3.2 mm aluminium", number: "3.2", value: '1e3 * robot.link.section.thickness_m'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "tip within 2e-5 with 3", number: "2e-5",
+   value: '(d := identified("paper-al-beam", 3)["gravity"]) and abs(d["modal_tip_deflection_m"] / d["tip_deflection_m"] - 1)'}
+- {page: docs/theory-modal-model.md, kind: computed, node: *C, text: "converges more slowly, 0.2 % with 4 modes", number: "0.2",
+   value: '(d := identified("paper-al-beam", 4)) and 100 * abs(sum(e * m["strain_per_modal_coordinate"] for e, m in zip(d["gravity"]["modal_coordinates"], d["modes"])) / d["gravity"]["static_strain_at_gauge"] - 1)'}
+# -------------------------------------------------------------------------------------- contracts.md
+- {page: docs/contracts.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "s per sample on one core at 1 kHz, ", label: "samples/s"}
+- {page: docs/contracts.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "samples/s on an idle machine", label: "samples/s"}
+- {page: docs/contracts.md, kind: computed, node: *C, text: "(`first flexible mode 4.66 Hz at", number: "4.66",
+   value: 'min(r["first_mode_hz"] for r in paper["per_payload"])'}
+- {page: docs/contracts.md, kind: computed, node: *C, text: "payload 0.05 kg`)",
+   value: 'min(paper["per_payload"], key=lambda r: r["first_mode_hz"])["payload_mass_kg"]'}
+# --------------------------------------------------------------------------- firmware-integration.md
+- {page: docs/firmware-integration.md, kind: measured, node: tests/test_export_c.py::test_float_runtime_within_tolerance_no_drift,
+   text: "angle amplified by the PID's high-frequency gain:", label: "float runtime vs Python: max |dtau|"}
+- {page: docs/firmware-integration.md, kind: measured, node: tests/test_export_c.py::test_float_runtime_within_tolerance_no_drift,
+   text: "proxy angle within 1/8 encoder count (measured", label: "max |dproxy|"}
+- {page: docs/firmware-integration.md, kind: measured, node: tests/benchmarks/bench_export_c.py::test_instructions_per_step,
+   text: "| float, `paper-al-beam` design (1 biquad, 73-point table, 9-row payload schedule) |", label: "instr/step (callgrind inclusive)"}
+- {page: docs/firmware-integration.md, kind: measured, node: tests/benchmarks/bench_export_c.py::test_instructions_per_step,
+   text: "| double, same |", label: "instr/step (callgrind inclusive)"}
+- {page: docs/firmware-integration.md, kind: measured, node: tests/benchmarks/bench_export_c.py::test_instructions_per_step,
+   text: "| float, test fixture (1 biquad, 37-point table) |", label: "instr/step (callgrind inclusive)"}
+- {page: docs/firmware-integration.md, kind: measured, node: tests/benchmarks/bench_export_c.py::test_instructions_per_step,
+   text: "| hand PID + 1 biquad / + 2 biquads (baseline) |", label: "baseline (same run): hand PID + 1 biquad"}
+- {page: docs/firmware-integration.md, kind: measured, node: tests/benchmarks/bench_export_c.py::test_option_costs,
+   text: "| filtered derivative (`derivative_filter.cutoff_hz`) |", label: "instr/step ("}
+- {page: docs/firmware-integration.md, kind: measured, node: tests/benchmarks/bench_export_c.py::test_option_costs,
+   text: "| first-order deflection map (general path, a second `cos`) |", label: "instr/step ("}
+
+# ------------------------------------------------------------------------------ robot-description.md
+- {page: docs/robot-description.md, kind: computed, node: *C, text: "| 6.56 Hz (mu = 0.386) |", value: 'model["clamped_modes"][0]["frequency_hz"]'}
+- {page: docs/robot-description.md, kind: computed, node: *C, text: "| 4.09 Hz (above the 2.3 Hz human band) |",
+   value: 'identified("steel-strip-long")["clamped_modes"][0]["frequency_hz"]'}
+- {page: docs/robot-description.md, kind: computed, node: *C, text: "| 11.37 Hz (8.2 Hz at 1 kg) |",
+   value: 'identified("carbon-tube-heavy")["clamped_modes"][0]["frequency_hz"]'}
+- {page: docs/robot-description.md, kind: computed, node: *C, text: "(8.2 Hz at 1 kg) |",
+   value: 'build(recipe("carbon-tube-heavy").with_payload_mass(1.0))["clamped_modes"][0]["frequency_hz"]'}
+- {page: docs/robot-description.md, kind: computed, node: *C, text: "| 4.88 Hz clamped; pinned-hub higher |",
+   value: 'identified("pinned-hub-explicit")["clamped_modes"][0]["frequency_hz"]'}
+- {page: docs/robot-description.md, kind: computed, node: *C, text: "with the tip mass at 6.56 Hz",
+   value: 'model["clamped_modes"][0]["frequency_hz"]'}
+- {page: docs/robot-description.md, kind: computed, node: *C, text: "12 mm x 3.2 mm puts", number: "12", value: '1e3 * robot.link.section.width_m'}
+- {page: docs/robot-description.md, kind: computed, node: *C, text: "12 mm x 3.2 mm puts", number: "3.2", value: '1e3 * robot.link.section.thickness_m'}
+# ------------------------------------------------------------------------------------ performance.md
+# every row and sentence keyed by its label, so that re-measured values keep their entry
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "| simulation, paper collision scenario, 3 modes, 10 s (`auto`) |", label: "compiled (one C call)"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "| same, 1 mode |", label: "compiled (one C call)"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "| same, 6 modes |", label: "compiled (one C call)"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "| ODE evaluations per sample, 3 modes |", label: "ODE calls per sample"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "| compiled loop vs fast path, same code, same process |", label: "compiled/fast"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "| Monte Carlo, robustness scenario, one core, in-process |", label: "samples/s"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
+   text: "| `fltune design`, paper recipe, wall (subprocess, incl. imports) |", label: "wall median"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
+   text: "| `fltune design`, CPU time (user+sys), the reliable figure |", label: "user+sys"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
+   text: "| imports of numpy, scipy, control, casadi, cvxpy |", label: "imports, "}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_verify.py::test_bench_verify_and_tune,
+   text: "| `fltune tune`, paper recipe, warm |", label: "fltune tune (default: Monte Carlo 16, 1 job)"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_export_c.py::test_instructions_per_step,
+   text: "| C `fltune_step`, float, -O2, callgrind |", label: "instr/step (callgrind inclusive)"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "It is only", label: "compiled/fast"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "the C call is", label: "compiled (one C call)"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "recipe's bench effects,", label: "ODE calls per sample"}
+- {page: docs/performance.md, kind: computed, node: *C, text: "with the third mode at 980 rad/s", value: 'model["modes"][2]["omega_rad_s"]'}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
+   text: "| design, main |", label: "design, "}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
+   text: "| design, this branch |", label: "design, "}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
+   text: "| imports, main tree |", label: "imports, "}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
+   text: "| imports, this branch |", label: "imports, "}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
+   text: "So by CPU time `fltune design` gained", label: "median"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
+   text: "its imports against the", label: "design / imports CPU time"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
+   text: "while they ran, so wall times were", label: "load average"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "during the \"after\" measurements the load", label: "interleaved rounds"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "(the issue's \"now\" column was measured at a load", label: "interleaved rounds"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "under that load are", label: "interleaved rounds"}
+# Numbers with units that are not results. Each class says why; texts are matched against the figure
+# as the scanner reads it (number and unit), on the pages named; sections exempt a whole section.
+exempt:
+- class: input
+  reason: >-
+    inputs of the bundled recipes and verify's default requirements (a sample rate, a payload range, a
+    limit, a margin the design must meet): given by the user or by the requirements, not computed
+  pages: "*"
+  texts: ["1 kHz", "2 kHz", "2.3 Hz", "45 deg", "6 dB", "30 deg", "1 deg", "2 mm", "2 N m", "0-0.05 kg",
+          "0.15 s", "0.95 V"]
+- class: rule
+  reason: >-
+    constants of a method, option defaults and test tolerances stated where the method is described (a
+    search step, a refinement factor, a plot range, a convergence tolerance, a vector length, a
+    progress interval): written in the code, not measured
+  pages: [docs/design.md, docs/contracts.md, docs/firmware-integration.md, docs/theory-controllers.md,
+          docs/theory-modal-model.md]
+  texts: ["10 %", "1 %", "3 %", "1.5x", "1.6x", "0.5 rad", "1 s", "1 rad", "1e-6 rad", "0.05 rad", "1 um",
+          "2 s", "16 samples", "60 s", "10 s", "0.01 ms", "16 x", "50 %"]
+- class: definition
+  reason: units and conventions (the -3 dB edge, a phase wrap, a conversion factor), not figures
+  pages: [docs/design.md, docs/contracts.md]
+  texts: ["-3 dB", "-180 deg", "1000 x"]
+- class: bound
+  reason: plausibility bounds of the input ranges (fltune.limits), refused outside them
+  pages: [docs/contracts.md]
+  texts: ["10 Hz", "100 kHz"]
+- class: input
+  reason: >-
+    the robot file's reference: field definitions, units, bounds, materials' data sheets and the
+    annotated recipe are inputs, not results (the computed frequencies of the recipes are listed above)
+  pages: [docs/robot-description.md]
+  sections: ["Units", "Sign conventions", "Fields", "Errors", "Limits", "Materials", "Annotated example"]
+- class: input
+  reason: dimensions and masses of the bundled recipes, as the recipe files give them
+  pages: [docs/robot-description.md]
+  texts: ["0.9 m", "30 x", "4 mm", "25 x", "1.5 mm", "1 m", "0.5 kg", "0.2-1.0 kg", "1 kg"]
+- class: paper
+  reason: figures quoted from the paper, beside the figure fltune computes for them
+  pages: "*"
+  texts: ["32 %", "6.5 Hz"]
+- class: target
+  reason: targets and reference figures quoted from issue 16 (a speed asked for, the issue's hand-written C loop)
+  pages: [docs/performance.md]
+  texts: ["500x", "2x", "353-457x", "758x", "54x"]
+- class: rule
+  reason: the benchmark scenario's definition (duration, load-cell position)
+  pages: [docs/performance.md]
+  texts: ["10 s", "0.6 rad", "0-4 s"]
+- class: closed-form
+  reason: >-
+    a consequence of a formula stated beside it (the bridge nonlinearity GF eps/2, the interpolation
+    error c_g h^2/8, the triple-pole rule's overshoot), or a hand estimate labelled as one with its
+    derivation on the page
+  pages: [docs/design.md, docs/firmware-integration.md]
+  texts: ["0.1 %", "1.2 V", "20 instructions", "1e-3 N m"]
+  sections: ["Cortex-M4F estimate"]
+
+# Pages whose figures are not audited yet: the scan reports their count and skips them (entries listed
+# for them above are still checked).
+unaudited:
+- {page: docs/verify.md, reason: "271 figures, most of them verify results of the paper recipe; session 3 ran out of time"}
+- {page: docs/identification.md, reason: "96 figures (fits of the synthetic logs); session 3 ran out of time"}
+- {page: docs/simulator.md, reason: "64 figures; its speed rows are re-measured by another helper this session"}
+- {page: docs/sweep.md, reason: "39 figures; its rows are re-measured by another helper this session"}
