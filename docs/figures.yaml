@@ -295,6 +295,16 @@ figures:
    text: "(the issue's \"now\" column was measured at a load", label: "interleaved rounds"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
    text: "under that load are", label: "interleaved rounds"}
+# ---------------------------------------------------------------------------------- identification.md
+- {page: docs/identification.md, kind: computed, node: *C, text: "three fitted modes (6.5647, 51.566, 156.20 Hz;", number: "6.5647", value: 'ringdown_fit[0][0]'}
+- {page: docs/identification.md, kind: computed, node: *C, text: "three fitted modes (6.5647, 51.566, 156.20 Hz;", number: "51.566", value: 'ringdown_fit[1][0]'}
+- {page: docs/identification.md, kind: computed, node: *C, text: "three fitted modes (6.5647, 51.566, 156.20 Hz;", number: "156.20", value: 'ringdown_fit[2][0]'}
+- {page: docs/identification.md, kind: computed, node: *C, text: "damping 0.01001, 0.00510, 0.00595)", number: "0.01001", value: 'ringdown_fit[0][1]'}
+- {page: docs/identification.md, kind: computed, node: *C, text: "damping 0.01001, 0.00510, 0.00595)", number: "0.00510", value: 'ringdown_fit[1][1]'}
+- {page: docs/identification.md, kind: computed, node: *C, text: "damping 0.01001, 0.00510, 0.00595)", number: "0.00595", value: 'ringdown_fit[2][1]'}
+- {page: docs/identification.md, kind: computed, node: *C, text: "(0.10868 kg m^2, 0.04918 N m s/rad, 0.10063 N m)", number: "0.10868", value: 'motor_fit[0]'}
+- {page: docs/identification.md, kind: computed, node: *C, text: "(0.10868 kg m^2, 0.04918 N m s/rad, 0.10063 N m)", number: "0.04918", value: 'motor_fit[1]'}
+- {page: docs/identification.md, kind: computed, node: *C, text: "(0.10868 kg m^2, 0.04918 N m s/rad, 0.10063 N m)", number: "0.10063", value: 'motor_fit[2]'}
 # Numbers with units that are not results. Each class says why; texts are matched against the figure
 # as the scanner reads it (number and unit), on the pages named; sections exempt a whole section.
 exempt:
@@ -356,7 +366,7 @@ exempt:
 # Pages whose figures are not audited yet: the scan reports their count and skips them (entries listed
 # for them above are still checked).
 unaudited:
-- {page: docs/verify.md, reason: "271 figures, most of them verify results of the paper recipe; session 3 ran out of time"}
-- {page: docs/identification.md, reason: "96 figures (fits of the synthetic logs); session 3 ran out of time"}
-- {page: docs/simulator.md, reason: "64 figures; its speed rows are re-measured by another helper this session"}
-- {page: docs/sweep.md, reason: "39 figures; its rows are re-measured by another helper this session"}
+- {page: docs/verify.md, reason: "verify results of the paper recipe (about 250 figures): register them as simulated entries; this page's rows were being updated by other helpers in session 3"}
+- {page: docs/identification.md, reason: "the fitted modes and motor parameters are registered; the Accuracy table and the ambient-excitation figures come from tests/test_ident_*.py, which assert limits but print nothing yet; the rest are rules and limits to exempt"}
+- {page: docs/simulator.md, reason: "its speed and accuracy rows were being re-measured by another helper in session 3"}
+- {page: docs/sweep.md, reason: "its rows were being re-measured by another helper in session 3"}

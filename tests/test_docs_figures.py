@@ -213,6 +213,27 @@ def build():
 
 
 @_provider
+def ringdown_fit():
+    """``fltune identify recipes/paper-al-beam.yaml --strain-log recipes/logs/paper-al-beam-ringdown.csv``:
+    the fitted modes, ``[(frequency Hz, damping ratio), ...]``."""
+    from fltune.ident import identify_from_logs
+    from fltune.ident.logs import read_strain_log
+    _, rep = identify_from_logs(_recipe("paper-al-beam"), _paper_model(),
+                                strain_log=read_strain_log(REPO / "recipes" / "logs" / "paper-al-beam-ringdown.csv"))
+    return [(m["frequency_hz"], m["damping_ratio"]) for m in rep["strain_log"]["fit"]["modes"]]
+
+
+@_provider
+def motor_fit():
+    """The motor fit of ``recipes/logs/paper-al-beam-motor.csv``: ``(J kg m^2, b N m s/rad, Fc N m)``."""
+    from fltune.ident.logs import read_motor_log
+    from fltune.ident.motor_fit import fit_motor
+    log = read_motor_log(REPO / "recipes" / "logs" / "paper-al-beam-motor.csv")
+    f = fit_motor(log.t, log.angle, log.torque, gravity_term=_recipe("paper-al-beam").gravity_m_s2 != 0.0)
+    return f.inertia_kg_m2, f.viscous_nm_s_rad, f.coulomb_nm
+
+
+@_provider
 def paper():
     """``fltune design recipes/paper-al-beam.yaml`` (defaults): the parameter set."""
     from fltune.stages.design import design

@@ -46,7 +46,8 @@ def test_simulated_figures_match_the_docs(tmp_path):
     assert r.returncode in (0, 1), r.stderr
     fl = [sys.executable, "-m", "fltune.cli.main"]
     auto = tmp_path / "auto.yaml"
-    subprocess.run(fl + ["design", str(RECIPE), "--pid", "auto", "-q", "-o", str(auto)], check=True)
+    subprocess.run(fl + ["design", str(RECIPE), "--pid", "auto", "-q", "-o", str(auto)], check=True,
+                   capture_output=True)
     r = subprocess.run(fl + ["verify", str(auto), "--out-dir", str(tmp_path / "auto"), "-q"],
                        capture_output=True, text=True)
     assert r.returncode in (0, 1), r.stderr
