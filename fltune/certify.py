@@ -121,6 +121,11 @@ def _grid_gain(A, B, C, D, w, T: float = 0.0):
     return np.linalg.svd(H, compute_uv=False)[:, 0]
 
 
+#: "clarabel": the LMIs written in Clarabel's conic form directly (:mod:`fltune.lmi`, the default);
+#: "cvxpy": the previous cvxpy formulations (kept for the comparison tests and the benchmark).
+SDP_BACKEND = "clarabel"
+
+
 def _solve(prob) -> None:
     """Clarabel solve; cvxpy's "may be inaccurate" UserWarning is silenced because every caller
     checks ``prob.status`` itself (and the norms are cross-checked against a sweep)."""
@@ -133,7 +138,7 @@ def _solve(prob) -> None:
         prob.solve(solver=cp.CLARABEL)
 
 
-def _solve_brl(M, P, t, scale: float, accept_inaccurate: bool, what: str) -> float:
+def _solve_brl_cvxpy(M, P, t, scale: float, accept_inaccurate: bool, what: str) -> float:
     """min t s.t. sym(M) <= 0, P >= 0 with Clarabel; ``sqrt(t) * scale`` or FltuneError."""
     import cvxpy as cp
 
@@ -148,22 +153,71 @@ def _solve_brl(M, P, t, scale: float, accept_inaccurate: bool, what: str) -> flo
     return float(math.sqrt(max(t.value, 0.0))) * scale
 
 
+def _lyap_operator(A, B, discrete: bool) -> np.ndarray:
+    """``[[A'E + EA, EB], [B'E, 0]]`` (continuous) or ``[A B]' E [A B] - diag(E, 0)`` (discrete) for
+    every basis matrix E of :func:`fltune.lmi.sym_basis`: shape (n(n+1)/2, n+m, n+m)."""
+    from fltune.lmi import sym_basis
+
+    n, m = B.shape
+    E = sym_basis(n)
+    out = np.zeros((E.shape[0], n + m, n + m))
+    if discrete:
+        AB = np.hstack([A, B])
+        out[:] = np.einsum("ji,kjl,lm->kim", AB, E, AB, optimize=True)
+        out[:, :n, :n] -= E
+    else:
+        EA = E @ A
+        out[:, :n, :n] = EA + EA.transpose(0, 2, 1)
+        EB = E @ B
+        out[:, :n, n:] = EB
+        out[:, n:, :n] = EB.transpose(0, 2, 1)
+    return out
+
+
+def _brl_clarabel(A, B, C, D, scale, accept_inaccurate, discrete: bool, what: str) -> float:
+    """The bounded-real LMI of :func:`hinf_norm_sdp` / :func:`hinf_norm_sdp_discrete` in Clarabel's
+    form (variables ``svec(P)``, t): ``-M(P, t) >= 0``, ``P >= 0``, minimise t."""
+    from fltune.lmi import solve_conic, sym_basis
+
+    n, m = B.shape
+    N = n * (n + 1) // 2
+    CD = np.hstack([C, D])
+    F0 = -(CD.T @ CD)
+    F = np.zeros((N + 1, n + m, n + m))
+    F[:N] = -_lyap_operator(A, B, discrete)
+    F[N, n:, n:] = np.eye(m)                 # + t I in -M
+    Fp = np.zeros((N + 1, n, n))
+    Fp[:N] = sym_basis(n)
+    q = np.zeros(N + 1)
+    q[N] = 1.0
+    status, x = solve_conic(q, [(F0, F), (np.zeros((n, n)), Fp)])
+    if status == "solver_error":
+        raise FltuneError(f"{what}: Clarabel failed (solver status {status!r})")
+    if status != "optimal" and not (accept_inaccurate and status == "optimal_inaccurate"
+                                    and x is not None):
+        raise FltuneError(f"{what}: solver status {status!r}, not optimal")
+    return float(math.sqrt(max(x[N], 0.0))) * scale
+
+
 def hinf_norm_sdp_discrete(A, B, C, D, scale: float = 1.0, accept_inaccurate: bool = False) -> float:
     """Discrete bounded-real lemma: min t s.t.
     ``[[A'PA - P + C'C, A'PB + C'D], [B'PA + D'C, B'PB + D'D - t I]] <= 0``, ``P >= 0``."""
-    import cvxpy as cp
-
-    n, m = B.shape
     # G/scale with the scale split sqrt/sqrt over B and C: a balanced realisation stays balanced
     # (Gramians hsv/scale ~ 1). Scaling C alone unbalances it by 1/scale^2 and Clarabel then fails
     # on small-gain systems (a gauge near the tip: ||G|| ~ 1e-6, 'optimal_inaccurate', 17 % off).
     r = math.sqrt(scale)
     B, Cs, Ds = B / r, C / r, D / scale
+    what = "discrete bounded-real-lemma SDP"
+    if SDP_BACKEND != "cvxpy":
+        return _brl_clarabel(A, B, Cs, Ds, scale, accept_inaccurate, True, what)
+    import cvxpy as cp
+
+    n, m = B.shape
     P = cp.Variable((n, n), symmetric=True)
     t = cp.Variable()
     M = cp.bmat([[A.T @ P @ A - P + Cs.T @ Cs, A.T @ P @ B + Cs.T @ Ds],
                  [B.T @ P @ A + Ds.T @ Cs, B.T @ P @ B + Ds.T @ Ds - t * np.eye(m)]])
-    return _solve_brl(M, P, t, scale, accept_inaccurate, "discrete bounded-real-lemma SDP")
+    return _solve_brl_cvxpy(M, P, t, scale, accept_inaccurate, what)
 
 
 def hinf_norm_sdp(A, B, C, D, scale: float = 1.0, accept_inaccurate: bool = False) -> float:
@@ -173,21 +227,25 @@ def hinf_norm_sdp(A, B, C, D, scale: float = 1.0, accept_inaccurate: bool = Fals
     The realisation should be balanced; ``B`` and ``C`` are divided by ``sqrt(scale)`` and ``D``
     by ``scale`` before solving (the system divided by ``scale``, still balanced).
     ``accept_inaccurate`` also returns Clarabel's ``optimal_inaccurate`` value (the caller must
-    cross-check it, as :func:`hinf_norm` does against the frequency sweep).
+    cross-check it, as :func:`hinf_norm` does against the frequency sweep). Solved by Clarabel on
+    the conic data written directly (:mod:`fltune.lmi`; ``SDP_BACKEND = "cvxpy"``: through cvxpy).
     """
-    import cvxpy as cp
-
-    n, m = B.shape
     # G/scale with the scale split sqrt/sqrt over B and C: a balanced realisation stays balanced
     # (Gramians hsv/scale ~ 1). Scaling C alone unbalances it by 1/scale^2 and Clarabel then fails
     # on small-gain systems (a gauge near the tip: ||G|| ~ 1e-6, 'optimal_inaccurate', 17 % off).
     r = math.sqrt(scale)
     B, Cs, Ds = B / r, C / r, D / scale
+    what = "bounded-real-lemma SDP"
+    if SDP_BACKEND != "cvxpy":
+        return _brl_clarabel(A, B, Cs, Ds, scale, accept_inaccurate, False, what)
+    import cvxpy as cp
+
+    n, m = B.shape
     P = cp.Variable((n, n), symmetric=True)
     t = cp.Variable()
     M = cp.bmat([[A.T @ P + P @ A + Cs.T @ Cs, P @ B + Cs.T @ Ds],
                  [B.T @ P + Ds.T @ Cs, Ds.T @ Ds - t * np.eye(m)]])
-    return _solve_brl(M, P, t, scale, accept_inaccurate, "bounded-real-lemma SDP")
+    return _solve_brl_cvxpy(M, P, t, scale, accept_inaccurate, what)
 
 
 @dataclass(frozen=True)
@@ -262,11 +320,13 @@ def hinf_norm(sys, rtol: float = 1e-3) -> HinfResult:
     return HinfResult(val, sweep, wpk, rel, len(hsv))
 
 
-def small_gain_bounds(bp_ss, G_ss) -> dict:
+def small_gain_bounds(bp_ss, G_ss, norm_bp: HinfResult | None = None) -> dict:
     """Small-gain bounds on |K_s| (eqs. 33-35): ``1/||BP G||inf`` and the looser
-    ``1/(||BP||inf ||G||inf)``; both systems stable, both continuous or both discrete (same dt)."""
+    ``1/(||BP||inf ||G||inf)``; both systems stable, both continuous or both discrete (same dt).
+
+    ``norm_bp``: ``hinf_norm(bp_ss)`` when the caller already has it (one filter, many payloads)."""
     nbg = hinf_norm(bp_ss * G_ss)
-    nb = hinf_norm(bp_ss)
+    nb = hinf_norm(bp_ss) if norm_bp is None else norm_bp
     ng = hinf_norm(G_ss)
     return {"bound": 1.0 / nbg.norm, "bound_loose": 1.0 / (nb.norm * ng.norm),
             "norm_bp_g": nbg.to_dict(), "norm_bp": nb.to_dict(), "norm_g": ng.to_dict()}
@@ -285,6 +345,52 @@ class CircleResult:
 
 
 def _circle_lmi(A, B, C, k: float, discrete: bool = False) -> float:
+    """Margin s of the S-procedure LMI for ``x' = A x + B w`` (``x+`` when ``discrete``), ``y = C x``,
+    ``w`` in sector [0, k] (``w (w - k y) <= 0``), ``P >= s I``, trace(P) + lam = 1, with
+
+    - continuous: ``[[A'P + PA, PB + lam k C'/2], [., -lam]] + s I <= 0``;
+    - discrete:   ``[[A'PA - P, A'PB + lam k C'/2], [., B'PB - lam]] + s I <= 0``.
+
+    Feasible (certified) when the optimal s > 0; by the KYP lemma iff A is Hurwitz (Schur) and
+    ``Re C (jw I - A)^-1 B < 1/k`` on the imaginary axis (``C (zI - A)^-1 B`` on the unit circle)."""
+    what = "discrete circle-criterion LMI" if discrete else "circle-criterion LMI"
+    if SDP_BACKEND == "cvxpy":
+        return _circle_lmi_cvxpy(A, B, C, k, discrete)
+    from fltune.lmi import solve_conic, sym_basis
+
+    n = A.shape[0]
+    N = n * (n + 1) // 2
+    ip, il, i_s = slice(0, N), N, N + 1          # x = [svec(P), lam, s]
+    # -(M + s I) >= 0
+    F = np.zeros((N + 2, n + 1, n + 1))
+    F[ip] = -_lyap_operator(A, B, discrete)
+    off = (k / 2.0) * np.asarray(C, float).reshape(-1)
+    F[il, :n, n] = F[il, n, :n] = -off
+    F[il, n, n] = 1.0
+    F[i_s] = -np.eye(n + 1)
+    # P - s I >= 0
+    Fp = np.zeros((N + 2, n, n))
+    Fp[ip] = sym_basis(n)
+    Fp[i_s] = -np.eye(n)
+    # trace(P) + lam = 1; s <= 1, lam >= 0
+    Aeq = np.zeros((1, N + 2))
+    Aeq[0, ip] = np.trace(sym_basis(n), axis1=1, axis2=2)
+    Aeq[0, il] = 1.0
+    G = np.zeros((2, N + 2))
+    G[0, i_s] = 1.0
+    G[1, il] = -1.0
+    q = np.zeros(N + 2)
+    q[i_s] = -1.0
+    status, x = solve_conic(q, [(np.zeros((n + 1, n + 1)), F), (np.zeros((n, n)), Fp)],
+                            zero=(Aeq, [1.0]), nonneg=(G, [1.0, 0.0]))
+    if status == "solver_error":
+        raise FltuneError(f"{what}: Clarabel failed (solver status {status!r})")
+    if status != "optimal":
+        raise FltuneError(f"{what}: solver status {status!r}, not optimal")
+    return float(x[i_s])
+
+
+def _circle_lmi_cvxpy(A, B, C, k: float, discrete: bool = False) -> float:
     """Margin s of the S-procedure LMI for ``x' = A x + B w`` (``x+`` when ``discrete``), ``y = C x``,
     ``w`` in sector [0, k] (``w (w - k y) <= 0``), ``P >= s I``, trace(P) + lam = 1, with
 
@@ -342,31 +448,117 @@ def circle_criterion(loop_ss, torque_limit: float, tol: float = 1e-9) -> CircleR
         ev = np.linalg.eigvals(M)
         return bool(np.max(np.abs(ev)) < 1.0 - 1e-12) if discrete else bool(np.max(ev.real) < -1e-9)
 
-    def margin(k1: float) -> float:
-        Ak = A + k1 * B @ C
-        if not stable(Ak):
-            return -1.0
-        Ab, Bb, Cb, _, _ = balanced_realization(Ak, B, C, np.zeros((1, 1)), discrete=discrete)
-        return _circle_lmi(Ab, Bb, Cb, 1.0 - k1, discrete=discrete)
+    lmi_cache: dict = {}
 
-    if stable(A) and margin(0.0) > tol:
+    def certified_lmi(k1: float) -> bool:
+        """The LMI decides: sector [k1, 1] certified (margin > tol)."""
+        if k1 not in lmi_cache:
+            Ak = A + k1 * B @ C
+            if not stable(Ak):
+                lmi_cache[k1] = False
+            else:
+                Ab, Bb, Cb, _, _ = balanced_realization(Ak, B, C, np.zeros((1, 1)), discrete=discrete)
+                lmi_cache[k1] = _circle_lmi(Ab, Bb, Cb, 1.0 - k1, discrete=discrete) > tol
+        return lmi_cache[k1]
+
+    stable_open = stable(A)
+    if SDP_BACKEND == "cvxpy":
+        outcome, _ = _sector_search(certified_lmi, stable_open)
+    else:
+        outcome = _sector_search_screened(certified_lmi, _circle_frequency_test(A, B, C, dt, stable),
+                                          stable_open)
+    kind, k1 = outcome
+    if kind == "global":
         return CircleResult(True, 0.0, math.inf, "sector [0, 1] certified (global)")
-    # bisection in log k1 on (1e-8, 1)
-    if margin(1.0 - 1e-6) <= tol:
+    if kind == "none":
         return CircleResult(False, math.nan, math.nan, "not certified for any sector [k1, 1]")
-    lo, hi = -8.0, math.log10(1.0 - 1e-6)
-    if margin(10 ** lo) > tol:
+    return CircleResult(False, k1, torque_limit / k1,
+                        f"sector [{k1:.3g}, 1] certified: absolutely stable while the torque demand "
+                        f"stays below {torque_limit / k1:.4g} N m; not for the full sector [0, 1]")
+
+
+#: Upper end of the sector search: k1 = 1 - 1e-6 (the sector [k1, 1] nearly the identity).
+_K1_TOP = 1.0 - 1e-6
+
+
+def _sector_search(certified, stable_open: bool):
+    """The circle criterion's search for the smallest certified k1 (bisection in log10 k1 on
+    (1e-8, 1), to 0.05 decades), given the predicate ``certified(k1)``.
+
+    Returns ``((kind, k1), (lo, hi))``: kind "global" (sector [0, 1]), "none", or "sector" with
+    ``k1 = 10**hi``; ``lo``/``hi`` the final bracket in log10 k1 (``certified(10**lo)`` False unless
+    ``lo == hi``)."""
+    if stable_open and certified(0.0):
+        return ("global", 0.0), None
+    if not certified(_K1_TOP):
+        return ("none", math.nan), None
+    lo, hi = -8.0, math.log10(_K1_TOP)
+    if certified(10 ** lo):
         hi = lo
     else:
         for _ in range(30):
             mid = 0.5 * (lo + hi)
-            if margin(10 ** mid) > tol:
+            if certified(10 ** mid):
                 hi = mid
             else:
                 lo = mid
             if hi - lo < 0.05:
                 break
-    k1 = 10 ** hi
-    return CircleResult(False, k1, torque_limit / k1,
-                        f"sector [{k1:.3g}, 1] certified: absolutely stable while the torque demand "
-                        f"stays below {torque_limit / k1:.4g} N m; not for the full sector [0, 1]")
+    return ("sector", 10 ** hi), (lo, hi)
+
+
+def _sector_search_screened(certified_lmi, screen, stable_open: bool):
+    """:func:`_sector_search` steered by the cheap frequency-domain ``screen`` and then confirmed
+    by the LMI where the outcome rests: the certified end of the final bracket (the certificate
+    itself), its uncertified end, and k1 = 0 / k1 = 1 - 1e-6 when the outcome is decided there.
+
+    The LMI's verdict is monotone in k1 (a certified sector [k1, 1] contains every [k1', 1] with
+    k1' > k1), so when both ends of the final bracket agree with the LMI every decision of the
+    bisection does, and the outcome is the one the LMI-only search gives. On any disagreement the
+    search is redone with the LMI alone (:func:`_sector_search`)."""
+    outcome, bracket = _sector_search(screen, stable_open)
+    kind = outcome[0]
+    if kind == "global":
+        ok = certified_lmi(0.0)
+    elif kind == "none":
+        ok = not certified_lmi(_K1_TOP) and not (stable_open and certified_lmi(0.0))
+    else:
+        lo, hi = bracket
+        ok = certified_lmi(10 ** hi)
+        if ok and lo != hi:
+            ok = not certified_lmi(10 ** lo)
+        elif ok:             # certified at 1e-8: the global sector must still be refused
+            ok = not (stable_open and certified_lmi(0.0))
+    if ok:
+        return outcome
+    return _sector_search(certified_lmi, stable_open)[0]
+
+
+def _circle_frequency_test(A, B, C, dt, stable, n: int = 3000):
+    """Frequency-domain screen of the circle criterion: sector [k1, 1] passes when
+    ``A + k1 B C`` is stable and ``Re C (jw I - A_k)^-1 B < 1/(1 - k1)`` (unit circle when discrete)
+    on a dense grid. Only steers :func:`_sector_search_screened`; the LMI decides."""
+    T = 0.0 if dt in (None, True, 0) else float(dt)
+
+    def test(k1: float) -> bool:
+        Ak = A + k1 * B @ C
+        if not stable(Ak):
+            return False
+        lam = np.linalg.eigvals(Ak)
+        s = np.log(lam[np.abs(lam) > 1e-12].astype(complex)) / T if T else lam
+        wn = np.abs(s[np.abs(s) > 0])
+        if T:
+            w = np.linspace(0.0, math.pi / T, n)
+        else:
+            lo = max(wn.min() / 100.0 if wn.size else 1e-3, 1e-6)
+            hi = wn.max() * 100.0 if wn.size else 1e3
+            w = np.concatenate([[0.0], np.logspace(math.log10(lo), math.log10(hi), n)])
+        w = np.unique(np.concatenate([w, np.abs(s.imag)]))
+        if T:
+            w = w[w <= math.pi / T]
+        z = np.exp(1j * w * T) if T else 1j * w
+        from fltune.freqresp import response_schur
+        g = response_schur(Ak, B, C, np.zeros((1, 1)), z)
+        return bool(np.max(g.real) < 1.0 / (1.0 - k1))
+
+    return test

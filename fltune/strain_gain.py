@@ -108,13 +108,36 @@ class LoopCase:
     freq: np.ndarray = field(default=None)   # grid (rad/s) for margins
     L1: np.ndarray = field(default=None)     # response of BP*G on the grid (K_s = 1, positive fb)
     ref_response: object = None
+    _poles: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def poles(self, gain: float) -> np.ndarray:
+        """``loop.poles(gain)``, computed once per gain (the search asks for the same gain from
+        :meth:`zeta1` and :func:`evaluate_gain`)."""
+        p = self._poles.get(gain)
+        if p is None:
+            p = self._poles[gain] = self.loop.poles(gain)
+        return p
 
     def zeta1(self, gain: float) -> float:
         """First-mode damping at ``gain``; at K_s = 0 the filter is out of the loop, so only the
         joint system's poles count."""
         if gain == 0:
             return first_mode_damping(self.loop.joint.poles(), self.loop.dt, self.region)
-        return first_mode_damping(self.loop.poles(gain), self.loop.dt, self.region)
+        return first_mode_damping(self.poles(gain), self.loop.dt, self.region)
+
+    def zeta1_many(self, gains) -> np.ndarray:
+        """:meth:`zeta1` at every gain of ``gains``: one stacked eigenvalue call over
+        ``A0 + K A1`` (the same LAPACK routine per matrix as :meth:`zeta1`)."""
+        g = np.asarray(gains, dtype=float)
+        out = np.empty(g.size)
+        nz = g != 0
+        if np.any(~nz):
+            out[~nz] = self.zeta1(0.0)
+        if np.any(nz):
+            L = self.loop
+            P = np.linalg.eigvals(L.A0[None] + g[nz, None, None] * L.A1[None])
+            out[nz] = first_mode_damping_rows(P, L.dt, self.region)
+        return out
 
     @property
     def region(self) -> tuple[float, float]:
@@ -127,6 +150,14 @@ def first_mode_damping(poles: np.ndarray, T: float, region: tuple[float, float])
     wn, zeta, _ = _damping(poles, T)
     sel = (wn >= region[0]) & (wn <= region[1])
     return float(zeta[sel].min()) if np.any(sel) else 1.0
+
+
+def first_mode_damping_rows(poles: np.ndarray, T: float, region: tuple[float, float]) -> np.ndarray:
+    """:func:`first_mode_damping` of every row of a (k, n) array of poles."""
+    wn, zeta, _ = _damping(poles, T)
+    sel = (wn >= region[0]) & (wn <= region[1])
+    z = np.where(sel, zeta, np.inf).min(axis=1)
+    return np.where(np.any(sel, axis=1), z, 1.0)
 
 
 @dataclass(frozen=True)
@@ -206,7 +237,7 @@ def manoeuvre(distance: float, v_max: float, a_max: float, T: float, settle_s: f
 def evaluate_gain(case: LoopCase, gain: float, spec: GainSpec, with_vc: bool = True) -> dict:
     """All design figures of one payload at strain gain ``gain`` (signed, (rad/s)/strain)."""
     T = case.loop.dt
-    poles = case.loop.poles(gain)
+    poles = case.poles(gain)
     wn, zeta, stable = _damping(poles, T)
     z1 = case.zeta1(gain)
     m = margins_from_response(-gain * case.L1, case.freq) if gain != 0 else {
@@ -319,7 +350,7 @@ def choose_strain_gain(cases: list[LoopCase], spec: GainSpec, gain_scale: float)
         k_opt, z_opt = k_feas, z_end
     # 4. dense sweep verification
     ks = np.linspace(0.0, k_feas, spec.sweep_points)
-    zs = np.array([_worst(cases, sign * kk) for kk in ks])
+    zs = np.min([c.zeta1_many(sign * ks) for c in cases], axis=0)
     i = int(np.argmax(zs))
     if zs[i] > z_opt * 1.01:
         warnings.append(f"bounded optimiser ({z_opt:.4g}) fell short of the dense sweep ({zs[i]:.4g}) by "

@@ -42,11 +42,8 @@ def response(sys, w: np.ndarray) -> np.ndarray:
         Bt = np.linalg.solve(Vm, B)[:, 0]
         Ct = (C @ Vm)[0]
         return (Ct * Bt) @ (1.0 / (z[None, :] - lam[:, None])) + D[0, 0]
-    I = np.eye(A.shape[0])
-    out = np.empty(len(w), complex)
-    for k, zk in enumerate(z):
-        out[k] = (C @ np.linalg.solve(zk * I - A, B))[0, 0] + D[0, 0]
-    return out
+    from fltune.freqresp import response_schur
+    return response_schur(A, B, C, D, z)
 
 
 # ----------------------------------------------------------------------------------------- 1
@@ -275,10 +272,12 @@ class Certificates:
 def certificates(bd: Band, cases: list) -> Certificates:
     """Small-gain bound on |K_s| (eqs. 33-35) for the continuous model (the paper's setting) and the
     discrete design model; the certified bound is the smaller over payloads and both."""
-    from fltune.certify import small_gain_bounds
+    from fltune.certify import hinf_norm, small_gain_bounds
 
-    rc = [small_gain_bounds(bd.analog, c.loop_c.joint.G()) for c in cases]
-    rd = [small_gain_bounds(bd.digital, c.loop.joint.G()) for c in cases]
+    # ||BP|| is the same filter at every payload: one SDP per time base
+    nbc, nbd = hinf_norm(bd.analog), hinf_norm(bd.digital)
+    rc = [small_gain_bounds(bd.analog, c.loop_c.joint.G(), norm_bp=nbc) for c in cases]
+    rd = [small_gain_bounds(bd.digital, c.loop.joint.G(), norm_bp=nbd) for c in cases]
     bc, bdd = min(r["bound"] for r in rc), min(r["bound"] for r in rd)
     loose = min(min(r["bound_loose"] for r in rc), min(r["bound_loose"] for r in rd))
     return Certificates(rc, rd, bc, bdd, min(bc, bdd), loose)

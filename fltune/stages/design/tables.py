@@ -31,7 +31,7 @@ def per_payload_table(cases, modes1, bp, gres, spec, K) -> tuple[list, list]:
             # root locus of this payload alone, unconstrained, over 0 < |K| <= 3 |K_feas|:
             # discrete by the eigenvalues of A(K) ...
             rl_gains = np.linspace(0.0, 3.0 * abs(gres.feasible_max), 301)[1:]
-            zd = [c.zeta1(gres.sign * float(k)) for k in rl_gains]
+            zd = c.zeta1_many(gres.sign * rl_gains)
             i = int(np.argmax(zd))
             row["root_locus_discrete_best_gain"] = float(gres.sign * rl_gains[i])
             row["root_locus_discrete_best_damping"] = float(zd[i])
