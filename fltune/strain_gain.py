@@ -30,7 +30,7 @@ import numpy as np
 from fltune.errors import InfeasibleError
 
 __all__ = ["LoopCase", "GainSpec", "GainResult", "manoeuvre", "margins_from_response", "first_mode_damping",
-           "choose_strain_gain", "evaluate_gain", "constraint_violation", "root_locus"]
+           "choose_strain_gain", "evaluate_gain", "constraint_violation", "root_locus", "root_locus_roots"]
 
 
 def margins_from_response(L: np.ndarray, w: np.ndarray) -> dict:
@@ -199,17 +199,29 @@ def _vc_peak(case: LoopCase, gain: float, spec: GainSpec) -> float:
     from fltune.stages.design.recursion import forced_response_siso
     T = case.loop.dt
     t, theta_d = manoeuvre(spec.manoeuvre_rad, spec.velocity_limit, spec.accel_limit, T, spec.settle_s)
-    cl = case.loop.closed_loop(gain)
-    i, o = cl.input_index["theta_d"], cl.output_index["v_c"]
-    if not cl.dt:       # continuous loop (T = 0): python-control's simulation
+    if not T:           # continuous loop (T = 0): python-control's simulation
         import control as ct
+        cl = case.loop.closed_loop(gain)
+        i, o = cl.input_index["theta_d"], cl.output_index["v_c"]
         u = np.zeros((cl.ninputs, len(t)))
         u[i] = theta_d
         return float(np.max(np.abs(ct.forced_response(cl, T=t, U=u).outputs[o])))
     # the discrete closed loop from rest, theta_d the only non-zero input (blocked recursion, as dlsim)
-    vc = forced_response_siso(cl.A, np.asarray(cl.B)[:, i], np.asarray(cl.C)[o], float(np.asarray(cl.D)[o, i]),
-                              theta_d)
+    A, b, c = _vc_channel(case.loop, gain)
+    vc = forced_response_siso(A, b, c, 0.0, theta_d)
     return float(np.max(np.abs(vc)))
+
+
+def _vc_channel(loop, gain: float):
+    """``theta_d -> v_c`` of ``loop.closed_loop(gain)`` (A, b, c; no feedthrough) without building the
+    python-control system: the v_c row is ``K [D_f C_e, C_f]``, the input column the joint system's
+    theta_d column padded with the filter's zero rows (the same numbers as ``closed_loop``)."""
+    J = loop.joint.sys
+    nj = loop._Aj.shape[0]
+    b = np.zeros(loop.n)
+    b[:nj] = np.asarray(J.B)[:, J.input_index["theta_d"]]
+    c = (gain * np.hstack([loop._Df @ loop._Ce, loop._Cf]))[0]
+    return loop.A(gain), b, c
 
 
 def manoeuvre(distance: float, v_max: float, a_max: float, T: float, settle_s: float):
@@ -273,7 +285,13 @@ def _feasible(cases, gain, spec) -> str | None:
     if abs(gain) >= spec.certified_bound:
         return "small-gain certificate"
     for c in cases:
-        v = constraint_violation(evaluate_gain(c, gain, spec), spec)
+        # the v_c simulation only when every earlier constraint holds (constraint_violation checks
+        # it last, so the first violation is the same)
+        ev = evaluate_gain(c, gain, spec, with_vc=False)
+        v = constraint_violation(ev, spec)
+        if v is None and ev["stable"]:
+            ev["vc_peak_rad_s"] = _vc_peak(c, gain, spec)
+            v = constraint_violation(ev, spec)
         if v:
             return v
     return None
@@ -365,6 +383,42 @@ def choose_strain_gain(cases: list[LoopCase], spec: GainSpec, gain_scale: float)
                       binding=bind, sweep_best_gain=sign * float(ks[i]),
                       sweep_best_damping=float(zs[i]), evaluations=count[0], per_payload=per,
                       sweep_gains=sign * ks, sweep_damping=zs, warnings=warnings)
+
+
+def root_locus_roots(loop, gains: np.ndarray, sign: int) -> np.ndarray:
+    """The closed-loop roots of :func:`root_locus` at every gain, as sets (rows unsorted, no roots at
+    infinity): the same polynomial ``den + k num`` of ``-sign BP G`` (python-control's transfer
+    function) and the same companion-matrix eigenvalues as ``numpy.roots``, in one stacked call.
+
+    Falls back to :func:`root_locus` when the polynomial's degree or its zero roots change with k."""
+    import control as ct
+
+    tf = ct.tf(-sign * loop.loop())
+    num = np.asarray(tf.num[0][0], dtype=float)
+    den = np.asarray(tf.den[0][0], dtype=float)
+    k = np.atleast_1d(np.asarray(gains, dtype=float))
+    if num.size > den.size or den.size < 2 or den[0] == 0:
+        return _root_locus_finite(loop, k, sign)
+    numz = np.concatenate([np.zeros(den.size - num.size), num])
+    P = den[None, :] + k[:, None] * numz[None, :]        # polyadd(den, k num), as poly1d does
+    nzr = P != 0
+    lead = np.argmax(nzr, axis=1)
+    last = P.shape[1] - 1 - np.argmax(nzr[:, ::-1], axis=1)
+    if np.any(lead != 0) or np.any(last != last[0]) or last[0] < 1:
+        return _root_locus_finite(loop, k, sign)
+    Pt = P[:, :last[0] + 1]
+    N = Pt.shape[1]
+    A = np.zeros((k.size, N - 1, N - 1))
+    A[:, np.arange(1, N - 1), np.arange(0, N - 2)] = 1.0
+    A[:, 0, :] = -Pt[:, 1:] / Pt[:, :1]
+    r = np.linalg.eigvals(A)
+    zeros = P.shape[1] - 1 - last[0]
+    return np.hstack([r, np.zeros((k.size, zeros), r.dtype)]) if zeros else r
+
+
+def _root_locus_finite(loop, gains, sign) -> np.ndarray:
+    loci, _ = root_locus(loop, gains, sign)
+    return np.where(np.isfinite(loci), loci, np.nan)
 
 
 def root_locus(loop, gains: np.ndarray, sign: int):

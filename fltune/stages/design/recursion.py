@@ -31,19 +31,19 @@ def forced_response_siso(A, b, c, d: float, u, block: int = 64) -> np.ndarray:
     u = np.asarray(u, dtype=float).reshape(-1)
     n, N = A.shape[0], u.size
     m = max(1, min(int(block), N))
-    O = np.empty((m, n))
-    R = np.empty((n, m))
-    row = c.copy()
-    col = b.copy()
+    # O = [c A^i], K = [A^i b] (i < m) by doubling: [O; O A^k], [K, A^k K], A^k squared each step
+    O = c[None, :]
+    K = b[:, None]
+    Ak = A
+    while O.shape[0] < m:
+        O = np.vstack([O, O @ Ak])
+        K = np.hstack([K, Ak @ K])
+        Ak = Ak @ Ak
+    O, K = O[:m], K[:, :m]
+    R = K[:, ::-1]
     h = np.empty(m)
     h[0] = d
-    for i in range(m):
-        O[i] = row
-        R[:, m - 1 - i] = col
-        if i + 1 < m:
-            h[i + 1] = row @ b
-        row = row @ A
-        col = A @ col
+    h[1:] = O[:m - 1] @ b
     Am = np.linalg.matrix_power(A, m)
     idx = np.arange(m)
     lag = idx[:, None] - idx[None, :]

@@ -35,12 +35,11 @@ def per_payload_table(cases, modes1, bp, gres, spec, K) -> tuple[list, list]:
             i = int(np.argmax(zd))
             row["root_locus_discrete_best_gain"] = float(gres.sign * rl_gains[i])
             row["root_locus_discrete_best_damping"] = float(zd[i])
-            # ... continuous by python-control (polynomial roots; reliable in s, not in z)
-            from fltune.strain_gain import root_locus
-            loci, gains = root_locus(c.loop_c, rl_gains, gres.sign)
-            zl = [first_mode_damping(r, 0.0, c.region) for r in loci]
+            # ... continuous by polynomial roots (python-control's root locus; reliable in s, not in z)
+            from fltune.strain_gain import root_locus_roots, first_mode_damping_rows
+            zl = first_mode_damping_rows(root_locus_roots(c.loop_c, rl_gains, gres.sign), 0.0, c.region)
             i = int(np.argmax(zl))
-            row["root_locus_continuous_best_gain"] = float(gres.sign * gains[i])
+            row["root_locus_continuous_best_gain"] = float(gres.sign * rl_gains[i])
             row["root_locus_continuous_best_damping"] = float(zl[i])
         if math.isfinite(c.w2):
             row["filter_attenuation_at_second_mode_db"] = float(
