@@ -106,7 +106,8 @@ def hinf_norm_sweep(sys, n: int = 4000, refine: bool = True) -> tuple[float, flo
 
 def _dt(sys) -> float:
     dt = getattr(sys, "dt", 0)
-    return 0.0 if dt in (None, True, 0) else float(dt)
+    # identity tests for None/True: ``1.0 in (None, True, 0)`` is True, which took dt = 1 s for continuous
+    return 0.0 if dt is None or dt is True or dt == 0 else float(dt)
 
 
 def _grid_gain(A, B, C, D, w, T: float = 0.0):

@@ -35,7 +35,7 @@ def freq_grid(T: float, wmin: float, wmax: float, n: int = 3000) -> np.ndarray:
 def response(sys, w: np.ndarray) -> np.ndarray:
     """Frequency response of a SISO ss on ``w`` (rad/s; discrete: z = e^{j w T})."""
     A, B, C, D = (np.asarray(x) for x in (sys.A, sys.B, sys.C, sys.D))
-    T = sys.dt if sys.dt not in (None, True, 0) else 0.0
+    T = 0.0 if sys.dt is None or sys.dt is True or sys.dt == 0 else float(sys.dt)
     z = np.exp(1j * w * T) if T else 1j * w
     lam, Vm = np.linalg.eig(A)
     if np.linalg.cond(Vm) < 1e8:
