@@ -87,7 +87,7 @@ def hinf_norm_sweep(sys, n: int = 4000, refine: bool = True) -> tuple[float, flo
 
     def gain(om):
         H = C @ np.linalg.solve(zof(om) * I - A, B) + D
-        return float(np.linalg.svd(H, compute_uv=False)[0])
+        return float(abs(H[0, 0])) if H.shape == (1, 1) else float(np.linalg.svd(H, compute_uv=False)[0])
 
     g = _grid_gain(A, B, C, D, w, T)
     if g is None:
@@ -119,6 +119,8 @@ def _grid_gain(A, B, C, D, w, T: float = 0.0):
     Ct = C @ V
     z = np.exp(1j * w * T) if T else 1j * w
     H = np.einsum("ik,wk,kj->wij", Ct, 1.0 / (z[:, None] - lam[None, :]), Bt) + D[None]
+    if H.shape[1:] == (1, 1):           # SISO: the singular value is the modulus
+        return np.abs(H[:, 0, 0])
     return np.linalg.svd(H, compute_uv=False)[:, 0]
 
 
