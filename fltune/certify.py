@@ -1,5 +1,6 @@
 """Certificates: H-infinity norms (bounded-real lemma SDP), the small-gain bound on K_s (eqs. 32-35) and
-the circle criterion for the joint loop with the torque saturation (cvxpy + Clarabel).
+the circle criterion for the joint loop with the torque saturation (Clarabel, on conic data written by
+:mod:`fltune.lmi`; ``SDP_BACKEND = "cvxpy"`` selects the previous cvxpy formulations).
 
 Numerics (numerics-notes): the LMIs are solved on a BALANCED realisation (Gramians from
 ``scipy.linalg.solve_continuous_lyapunov``, square-root balancing, states with Hankel singular values
