@@ -32,7 +32,7 @@ import numpy as np
 
 __all__ = ["PlantData", "plant_data_from_model", "plant_ss", "controller_ss", "controller_dss",
            "JointSystem", "joint_system", "StrainLoop", "strain_loop", "joint_loop", "damping_of_poles",
-           "s_from_z"]
+           "s_from_z", "plant_matrices", "zoh_matrices", "DiscreteLoop", "discrete_loop"]
 
 
 @dataclass(frozen=True)
@@ -414,3 +414,129 @@ def joint_loop(pd: PlantData, kp: float, ki: float, kd: float, H: float, T: floa
     sys = ct.interconnect(parts, inplist=ins + extra + ["tau_dist"], outlist=["mtau"],
                           check_unused=False, name="joint_loop")
     return sys[0, 0]
+
+
+# ------------------------------------------------------------------------------------ numpy assembly
+def plant_matrices(pd: PlantData) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(A, B, C)`` of :func:`plant_ss` as plain arrays (no python-control object): the same
+    states, inputs ``tau, tau_dist`` (two equal columns) and outputs ``theta, theta_dot, strain,
+    tip_deflection, tip_angle``; D is zero."""
+    n = pd.n_modes
+    p = np.asarray(pd.participation, float)
+    w = np.asarray(pd.omega, float)
+    m = n + 1
+    M = np.zeros((m, m))
+    M[0, 0] = pd.inertia
+    M[0, 1:] = p
+    M[1:, 0] = p
+    M[1:, 1:] = np.eye(n)
+    Minv = np.linalg.inv(M)
+    K = np.concatenate([[0.0], w ** 2])
+    D = np.concatenate([[pd.viscous], 2.0 * np.asarray(pd.zeta) * w])
+    A = np.zeros((2 * m, 2 * m))
+    A[:m, m:] = np.eye(m)
+    A[m:, :m] = -Minv * K[None, :]
+    A[m:, m:] = -Minv * D[None, :]
+    B = np.zeros((2 * m, 2))
+    B[m:, 0] = B[m:, 1] = Minv[:, 0]
+    C = np.zeros((5, 2 * m))
+    C[0, 0] = 1.0
+    C[1, m] = 1.0
+    C[2, 1:m] = pd.strain_gain
+    C[3, 1:m] = pd.tip_gain
+    C[4, 0] = 1.0
+    C[4, 1:m] = np.asarray(pd.tip_gain) / pd.length
+    return A, B, C
+
+
+def zoh_matrices(A: np.ndarray, B: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
+    """Zero-order-hold sampling ``(Ad, Bd)`` at period ``T``: ``expm(T [[A, B], [0, 0]])``, as
+    :func:`scipy.signal.cont2discrete` (``method="zoh"``, what ``control.sample_system`` runs)."""
+    from scipy.linalg import expm
+    nx, nu = B.shape
+    em = np.zeros((nx + nu, nx + nu))
+    em[:nx, :nx] = A
+    em[:nx, nx:] = B
+    ms = expm(T * em)[:nx]
+    return ms[:, :nx], ms[:, nx:]
+
+
+@dataclass
+class DiscreteLoop:
+    """The discrete joint-controlled link and its strain loop as arrays (:func:`discrete_loop`).
+
+    ``A_joint`` is the state matrix of :func:`joint_system` (``T`` given; states: sampled plant,
+    controller, delay), ``A0``/``A1`` those of :class:`StrainLoop` (``A(K_s) = A0 + K_s A1``; None
+    without a band-pass)."""
+    A_joint: np.ndarray
+    A0: np.ndarray | None = None
+    A1: np.ndarray | None = None
+
+    def poles(self, gain: float | None = None) -> np.ndarray:
+        """Eigenvalues of ``A0 + gain A1`` (``gain`` None or no band-pass: of ``A_joint``)."""
+        if gain is None or self.A0 is None:
+            return np.linalg.eigvals(self.A_joint)
+        return np.linalg.eigvals(self.A0 + gain * self.A1)
+
+
+def discrete_loop(pd: PlantData, controller: tuple, T: float, delay: bool = False,
+                  bandpass: tuple | None = None) -> DiscreteLoop:
+    """The state matrices of ``strain_loop(joint_system(pd, ..., T=T, delay=delay), bp)`` with numpy.
+
+    The same closed loop as :func:`joint_system` (ZOH plant, exact discrete VB-PSMC, optional
+    one-sample torque delay, ``theta_d = 0``) and :class:`StrainLoop` (``v_c = K_s BP strain``), in the
+    same state order, assembled from blocks instead of python-control's ``interconnect`` (which
+    linearises a nonlinear interconnection: ~5 ms per call). Only the plant blocks change from one
+    model to the next; ``controller`` and ``bandpass`` are computed once per parameter set.
+
+    Parameters
+    ----------
+    pd : PlantData
+    controller : (A, B, C, D) of :func:`controller_dss` (inputs ``theta_d, theta, v_c``).
+    T : sample period, s.
+    delay : one-sample delay on the torque.
+    bandpass : (A, B, C, D) of the digital band-pass (``strain -> bp``), or None.
+
+    Returns
+    -------
+    DiscreteLoop
+    """
+    A, B, C = plant_matrices(pd)
+    Ad, Bd = zoh_matrices(A, B, T)
+    bd = Bd[:, [0]]
+    Ac, Bc, Cc, Dc = (np.atleast_2d(np.asarray(x, float)) for x in controller)
+    nx, nc = Ad.shape[0], Ac.shape[0]
+    nd = 1 if delay else 0
+    nj = nx + nc + nd
+    cth = C[[0], :]                              # theta = x[0]
+    bth, bv = Bc[:, [1]], Bc[:, [2]]
+    dth, dv = float(Dc[0, 1]), float(Dc[0, 2])
+    Aj = np.zeros((nj, nj))
+    Bv = np.zeros((nj, 1))
+    if delay:                                    # tau = x_d; x_d(k+1) = tau_c(k)
+        Aj[:nx, :nx] = Ad
+        Aj[:nx, nx + nc:] = bd
+        Aj[nx + nc:, :nx] = dth * cth
+        Aj[nx + nc:, nx:nx + nc] = Cc
+        Bv[nx + nc:, 0] = dv
+    else:                                        # tau = tau_c
+        Aj[:nx, :nx] = Ad + dth * (bd @ cth)
+        Aj[:nx, nx:nx + nc] = bd @ Cc
+        Bv[:nx] = dv * bd
+    Aj[nx:nx + nc, :nx] = bth @ cth
+    Aj[nx:nx + nc, nx:nx + nc] = Ac
+    Bv[nx:nx + nc] = bv
+    if bandpass is None:
+        return DiscreteLoop(Aj)
+    Af, Bf, Cf, Df = (np.atleast_2d(np.asarray(x, float)) for x in bandpass)
+    Ce = np.zeros((1, nj))
+    Ce[0, :nx] = C[2]
+    nf = Af.shape[0]
+    A0 = np.zeros((nj + nf, nj + nf))
+    A0[:nj, :nj] = Aj
+    A0[nj:, :nj] = Bf @ Ce
+    A0[nj:, nj:] = Af
+    A1 = np.zeros_like(A0)
+    A1[:nj, :nj] = Bv @ (Df @ Ce)
+    A1[:nj, nj:] = Bv @ Cf
+    return DiscreteLoop(Aj, A0, A1)

@@ -156,12 +156,63 @@ def frequency_determinant(lam, mu: float, j_bar: float, j_hub_bar: float | None 
     return np.linalg.det(boundary_matrix(lam, mu, j_bar, j_hub_bar))
 
 
+def _det_at(lam: float, mu: float, j_bar: float, j_hub_bar: float | None) -> float:
+    """:func:`frequency_determinant` at one lambda, bit for bit, without the array stacking.
+
+    The entries are built from the same numpy ufuncs (``cos``, ``sin``, ``exp`` and the power on a
+    1-element array, as :func:`boundary_matrix` evaluates them) and the same IEEE operations in the
+    same order, and the 4x4 determinant is the same LAPACK call: the value, and so every brentq
+    iterate, equals the array route's (``tests/test_modal_fast.py``)."""
+    la = np.asarray(lam, dtype=float)
+    c, s, e = float(np.cos(la)), float(np.sin(la)), float(np.exp(-la))
+    l3 = float((la[..., None] ** 3)[0])
+    lf = float(la)
+    if j_hub_bar is None or math.isinf(j_hub_bar):
+        r2 = (0.0, 1.0, -1.0, e)
+    else:
+        a = j_hub_bar * l3
+        q = 1.0 + a
+        r2 = ((-1.0 + a * 0.0) / q, (0.0 + a * 1.0) / q, (1.0 + a * -1.0) / q, (e + a * e) / q)
+    a = j_bar * l3
+    q = 1.0 + a
+    r3 = ((-c - a * -s) / q, (-s - a * c) / q, (e - a * -e) / q, (1.0 - a * 1.0) / q)
+    b = mu * lf
+    q = 1.0 + b
+    r4 = ((s + b * c) / q, (-c + b * s) / q, (-e + b * e) / q, (1.0 + b * 1.0) / q)
+    return float(np.linalg.det(np.array(((1.0, 0.0, 1.0, e), r2, r3, r4))))
+
+
+_GRID_CACHE: dict = {}
+
+
+def _scan_grid(upper: float, hi: float, step: float, grid: np.ndarray) -> np.ndarray:
+    """``concatenate([grid, arange(upper, hi, step)])``, cached (the scan grid is the same for
+    every beam)."""
+    key = (upper, hi, step, grid.size)
+    g = _GRID_CACHE.get(key)
+    if g is None:
+        g = np.concatenate([grid, np.arange(upper, hi, step)])
+        g.flags.writeable = False
+        if len(_GRID_CACHE) < 64:
+            _GRID_CACHE[key] = g
+    return g
+
+
+_LO_GRID = np.geomspace(1e-3, 0.5, 120, endpoint=False)
+_LO_GRID.flags.writeable = False
+#: grid points per determinant batch of the root scan (after the geometric part below 0.5)
+_SCAN_CHUNK = 256
+
+
 def eigenvalue_roots(n: int, mu: float, j_bar: float, j_hub_bar: float | None = None,
                      step: float = 0.01, xtol: float = 1e-14) -> np.ndarray:
     """The first ``n`` positive roots lambda_j of the frequency determinant.
 
     Bracketed by sign changes on a grid (geometric below 0.5, then ``step``) and refined by
     :func:`scipy.optimize.brentq`. The rigid-body root lambda = 0 of the pinned hub is excluded.
+    The sign changes are found in one vectorised pass and brentq evaluates the determinant through
+    :func:`_det_at` (the same value as :func:`frequency_determinant`): the roots are those of the
+    element-by-element scan, bit for bit.
 
     Raises
     ------
@@ -171,27 +222,28 @@ def eigenvalue_roots(n: int, mu: float, j_bar: float, j_hub_bar: float | None = 
     from scipy.optimize import brentq
 
     def f(x):
-        return float(frequency_determinant(x, mu, j_bar, j_hub_bar))
+        return _det_at(x, mu, j_bar, j_hub_bar)
 
-    roots: list[float] = []
-    lo_grid = np.geomspace(1e-3, 0.5, 120, endpoint=False)
     upper = 0.5
-    grid = lo_grid
+    grid = _LO_GRID
+    rtol = 4 * np.finfo(float).eps
     while True:
         hi = upper + math.pi * (n + 2)
-        grid = np.concatenate([grid, np.arange(upper, hi, step)])
-        vals = frequency_determinant(grid, mu, j_bar, j_hub_bar)
-        roots = []
-        for i in range(len(grid) - 1):
-            a, b = vals[i], vals[i + 1]
-            if a == 0.0:
-                roots.append(float(grid[i]))
-            elif a * b < 0.0:
-                roots.append(brentq(f, grid[i], grid[i + 1], xtol=xtol, rtol=4 * np.finfo(float).eps))
-            if len(roots) >= n:
-                return np.array(roots[:n])
+        grid = _scan_grid(upper, hi, step, grid)
+        # the first n sign changes, scanning in chunks: a sign change needs only its two grid values,
+        # so the scan can stop at the chunk holding the n-th one (same brackets as the full scan)
+        vals = np.empty(0)
+        hits = np.zeros(0, dtype=int)
+        while vals.size < grid.size and hits.size < n:
+            stop = min(grid.size, vals.size + _SCAN_CHUNK if vals.size else _LO_GRID.size + _SCAN_CHUNK)
+            vals = np.concatenate([vals, frequency_determinant(grid[vals.size:stop], mu, j_bar, j_hub_bar)])
+            a, b = vals[:-1], vals[1:]
+            hits = np.flatnonzero((a == 0.0) | (a * b < 0.0))[:n]
+        if hits.size >= n:
+            return np.array([float(grid[i]) if vals[i] == 0.0 else
+                             brentq(f, grid[i], grid[i + 1], xtol=xtol, rtol=rtol) for i in hits])
         if hi > 40.0 * (n + 2):  # pragma: no cover - defensive
-            raise RuntimeError(f"found only {len(roots)} of {n} eigenvalues")
+            raise RuntimeError(f"found only {hits.size} of {n} eigenvalues")
         upper = hi
 
 
@@ -199,13 +251,26 @@ def eigenvalue_roots(n: int, mu: float, j_bar: float, j_hub_bar: float | None = 
 # mode shapes
 # ----------------------------------------------------------------------------------------------
 
+_GL_CACHE: dict = {}
+
+
 def gauss_legendre_nodes(length_m: float, panels: int = 16, order: int = 24):
-    """Composite Gauss-Legendre nodes and weights on [0, L] (exact for the smooth mode shapes)."""
+    """Composite Gauss-Legendre nodes and weights on [0, L] (exact for the smooth mode shapes).
+
+    Cached per ``(length_m, panels, order)`` (read-only arrays: the same numbers every call)."""
+    key = (float(length_m), int(panels), int(order))
+    hit = _GL_CACHE.get(key)
+    if hit is not None:
+        return hit
     t, w = np.polynomial.legendre.leggauss(order)
     edges = np.linspace(0.0, length_m, panels + 1)
     h = np.diff(edges)
     x = (edges[:-1, None] + 0.5 * h[:, None] * (t[None, :] + 1.0)).ravel()
     wt = (0.5 * h[:, None] * w[None, :]).ravel()
+    x.flags.writeable = False
+    wt.flags.writeable = False
+    if len(_GL_CACHE) < 256:
+        _GL_CACHE[key] = (x, wt)
     return x, wt
 
 
@@ -269,11 +334,16 @@ def inner_product(beam: BeamData, f, g, boundary: str = "clamped") -> float:
     """Tip-inclusive inner product of two shape objects (with ``derivative(x, k)``)."""
     x, w = gauss_legendre_nodes(beam.length_m)
     L = beam.length_m
-    val = beam.rho_a_kg_m * float(np.sum(w * f.derivative(x, 0) * g.derivative(x, 0)))
-    val += beam.tip_mass_kg * float(f.derivative(L, 0) * g.derivative(L, 0))
-    val += beam.tip_inertia_kg_m2 * float(f.derivative(L, 1) * g.derivative(L, 1))
+
+    def both(xx, k):      # the norm (f is g): one evaluation, the same numbers
+        a = f.derivative(xx, k)
+        return a, (a if g is f else g.derivative(xx, k))
+    fx, gx = both(x, 0)
+    val = beam.rho_a_kg_m * float(np.sum(w * fx * gx))
+    val += beam.tip_mass_kg * float(np.multiply(*both(L, 0)))
+    val += beam.tip_inertia_kg_m2 * float(np.multiply(*both(L, 1)))
     if boundary == "pinned-hub":
-        val += beam.hub_inertia_kg_m2 * float(f.derivative(0.0, 1) * g.derivative(0.0, 1))
+        val += beam.hub_inertia_kg_m2 * float(np.multiply(*both(0.0, 1)))
     return val
 
 

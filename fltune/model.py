@@ -34,7 +34,7 @@ import numpy as np
 
 from fltune.fileio import nonfinite_from_text
 
-__all__ = ["Mode", "RigidBody", "GravityDeflection", "Model", "build_model", "load_model",
+__all__ = ["Mode", "RigidBody", "GravityDeflection", "Model", "build_model", "rebuild_model", "load_model",
            "MODEL_SCHEMA", "input_hash_of", "CURVATURE_NODE_RATIO", "FE_ELEMENTS",
            "SHAPE_SAMPLES"]
 
@@ -240,6 +240,20 @@ def input_hash_of(robot, n_modes: int) -> str:
     return canonical_hash({"robot": rdict, "n_modes": int(n_modes)})
 
 
+_GRIDS: dict = {}
+
+
+def _curvature_grid(length_m: float) -> np.ndarray:
+    """``linspace(0, L, 4001)``: where max |phi''| is searched (cached, read-only)."""
+    g = _GRIDS.get(length_m)
+    if g is None:
+        g = np.linspace(0.0, length_m, 4001)
+        g.flags.writeable = False
+        if len(_GRIDS) < 64:
+            _GRIDS[length_m] = g
+    return g
+
+
 def _mode_quantities(beam, exact, robot, boundary: str, damping: float, fe_omega: float,
                      fe_ok: bool) -> Mode:
     from fltune.modal import gauss_legendre_nodes
@@ -255,7 +269,7 @@ def _mode_quantities(beam, exact, robot, boundary: str, damping: float, fe_omega
     h2 = robot.link.section.outer_fiber_m
     curv_s = float(exact.derivative(xs, 2))
     strain = h2 * curv_s
-    xx = np.linspace(0.0, L, 4001)
+    xx = _curvature_grid(L)
     cmax = float(np.max(np.abs(exact.derivative(xx, 2))))
     ratio = abs(curv_s) / cmax if cmax > 0 else float("nan")
     f = exact.frequency_hz
@@ -303,10 +317,8 @@ def build_model(robot, n_modes: int = 3, fe_elements: int = FE_ELEMENTS, *, fe_c
     InputError
         ``n_modes`` out of range.
     """
-    from fltune import __version__
     from fltune.errors import InputError
     from fltune.modal import MAX_MODES, BeamData, exact_modes, fe_frequencies
-    from fltune import statics as st
 
     if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) \
             or not 1 <= int(n_modes) <= MAX_MODES:
@@ -314,9 +326,6 @@ def build_model(robot, n_modes: int = 3, fe_elements: int = FE_ELEMENTS, *, fe_c
                          field="n_modes")
     n = int(n_modes)
     beam = BeamData.from_robot(robot)
-    link = robot.link
-    L = beam.length_m
-
     sets: dict[str, tuple[Mode, ...]] = {}
     fe_info: dict[str, Any] = {"method": "hermite-cubic, consistent mass, lumped payload",
                                "elements": int(fe_elements)}
@@ -324,15 +333,12 @@ def build_model(robot, n_modes: int = 3, fe_elements: int = FE_ELEMENTS, *, fe_c
     for bnd in ("clamped", "pinned-hub"):
         ex = exact_modes(beam, n, bnd)
         fe = fe_frequencies(beam, n, bnd, fe_elements) if fe_check else None
-        modes = tuple(_mode_quantities(beam, e, robot, bnd, link.damping_for_mode(e.index),
-                                       float(fe[e.index]) if fe_check else math.nan, fe_check)
-                      for e in ex)
-        sets[bnd] = modes
+        sets[bnd] = _mode_set(beam, ex, robot, bnd, fe)
         if not fe_check:
             continue
         key = "clamped" if bnd == "clamped" else "pinned_hub"
-        fe_info[key] = [m.fe_relative_difference for m in modes]
-        for m in modes:
+        fe_info[key] = [m.fe_relative_difference for m in sets[bnd]]
+        for m in sets[bnd]:
             if m.fe_relative_difference > FE_WARN:
                 warnings.append(f"{bnd} mode {m.index + 1}: exact and finite-element frequencies "
                                 f"differ by {m.fe_relative_difference:.1e} (> {FE_WARN:g})")
@@ -340,8 +346,95 @@ def build_model(robot, n_modes: int = 3, fe_elements: int = FE_ELEMENTS, *, fe_c
         fe_info["max_relative_difference"] = max(fe_info["clamped"] + fe_info["pinned_hub"])
     else:
         fe_info["skipped"] = True
-    clamped = sets["clamped"]
-    hub = sets["pinned-hub"]
+    return _assemble(robot, beam, n, sets["clamped"], sets["pinned-hub"], warnings, fe_info)
+
+
+def rebuild_model(reference: Model, robot) -> Model:
+    """The model of ``robot``, a perturbed copy of ``reference.robot``, reusing what the change leaves.
+
+    Equal to ``build_model(robot, len(reference.basis), fe_check=False)`` in every field (the same
+    code computes what is recomputed; ``tests/test_model_rebuild.py`` compares both ways on every
+    robustness corner and Monte Carlo sample), but a mode set whose shapes the change does not touch
+    is taken from ``reference``:
+
+    - the clamped-payload shapes depend on L, rhoA, the payload mass M and inertia J, the gauge
+      position and fibre distance and g; the pinned-hub shapes also on ``J_h = hub inertia + rotor
+      inertia N^2``. A change of E only scales every omega (``omega = lambda^2 sqrt(EI/(rhoA L^4))``,
+      the same lambda and shapes), of the damping only the ``zeta_j``; joint friction, the delay and
+      the gauge scale change no mode at all;
+    - the rigid body, the statics (eqs. 13-15), the warnings and the input hash are always
+      recomputed (they are cheap);
+    - a set whose shapes do change is solved again by :func:`fltune.modal.exact_modes`; no
+      finite-element cross-check (as ``fe_check=False``).
+
+    Parameters
+    ----------
+    reference : Model
+        A :func:`build_model` result (geometry modes; a reloaded model with measured modes is not a
+        reference: then this is plain ``build_model``).
+    robot : fltune.robot.Robot
+        The perturbed robot (same number of modes as ``reference``).
+
+    Returns
+    -------
+    Model
+    """
+    from fltune.modal import BeamData, exact_modes
+
+    n = len(reference.basis)
+    ref_sets = {"clamped": tuple(reference.basis), "pinned-hub": tuple(reference.hub_modes)}
+    if not all(len(v) == n and all(m.source == "geometry" and m.length_m for m in v)
+               for v in ref_sets.values()):
+        return build_model(robot, n, fe_check=False)
+    beam = BeamData.from_robot(robot)
+    ref_beam = BeamData.from_robot(reference.robot)
+    sets: dict[str, tuple[Mode, ...]] = {}
+    for bnd, ref in ref_sets.items():
+        if _shape_key(ref_beam, reference.robot, bnd) == _shape_key(beam, robot, bnd):
+            sets[bnd] = tuple(_with_frequency_and_damping(m, beam, robot) for m in ref)
+        else:
+            sets[bnd] = _mode_set(beam, exact_modes(beam, n, bnd), robot, bnd, None)
+    fe_info = {"method": "hermite-cubic, consistent mass, lumped payload", "elements": int(FE_ELEMENTS),
+               "skipped": True}
+    return _assemble(robot, beam, n, sets["clamped"], sets["pinned-hub"], [], fe_info)
+
+
+def _shape_key(beam, robot, boundary: str) -> tuple:
+    """Every input of one mode set's shapes and shape-derived quantities (not E, not the damping)."""
+    key = (beam.length_m, beam.rho_a_kg_m, beam.tip_mass_kg, beam.tip_inertia_kg_m2,
+           float(robot.strain_gauge.position_m), float(robot.link.section.outer_fiber_m),
+           float(robot.gravity_m_s2))
+    return key + ((beam.hub_inertia_kg_m2,) if boundary == "pinned-hub" else ())
+
+
+def _with_frequency_and_damping(m: Mode, beam, robot) -> Mode:
+    """``m`` (same shape) with the omega of ``beam``'s EI and the damping of ``robot``, as
+    :func:`fltune.modal.exact_modes` and :func:`_mode_quantities` compute them (no FE data)."""
+    w = float(np.float64(m.lam) ** 2 * beam.omega_scale_rad_s)
+    return dataclasses.replace(m, omega_rad_s=w, frequency_hz=w / (2.0 * math.pi),
+                               damping_ratio=float(robot.link.damping_for_mode(m.index)),
+                               fe_relative_difference=float("nan"), fe_frequency_hz=None,
+                               pinned_hub_frequency_hz=None)
+
+
+def _mode_set(beam, ex, robot, bnd: str, fe) -> tuple[Mode, ...]:
+    """The :class:`Mode` records of one boundary set from its exact modes (``fe``: the FE
+    frequencies of the cross-check, or None)."""
+    link = robot.link
+    return tuple(_mode_quantities(beam, e, robot, bnd, link.damping_for_mode(e.index),
+                                  float(fe[e.index]) if fe is not None else math.nan, fe is not None)
+                 for e in ex)
+
+
+def _assemble(robot, beam, n: int, clamped: tuple[Mode, ...], hub: tuple[Mode, ...],
+              warnings: list[str], fe_info: dict) -> Model:
+    """Rigid body, statics (eqs. 13-15), gauge warnings and the :class:`Model` from the two mode sets."""
+    from fltune.errors import InputError
+    from fltune import __version__
+    from fltune import statics as st
+
+    link = robot.link
+    L = beam.length_m
     clamped = tuple(dataclasses.replace(c, pinned_hub_frequency_hz=h.frequency_hz)
                     for c, h in zip(clamped, hub))
     xs = robot.strain_gauge.position_m

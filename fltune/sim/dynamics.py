@@ -143,12 +143,26 @@ class PlantLayout:
         return out
 
 
+_LEGGAUSS: dict = {}
+
+
+def _leggauss(n: int):
+    """``numpy.polynomial.legendre.leggauss(n)``, cached (read-only arrays)."""
+    hit = _LEGGAUSS.get(n)
+    if hit is None:
+        hit = tuple(np.polynomial.legendre.leggauss(n))
+        for a in hit:
+            a.flags.writeable = False
+        _LEGGAUSS[n] = hit
+    return hit
+
+
 def modal_integrals(modes, rho_a: float, length: float, n_quad: int = 64):
     """Gauss-Legendre modal integrals over the link.
 
     Returns ``(int rhoA phi, int rhoA x phi, int rhoA phi phi^T)`` for the given modes.
     """
-    xg, wg = np.polynomial.legendre.leggauss(n_quad)
+    xg, wg = _leggauss(n_quad)
     x = 0.5 * length * (xg + 1.0)
     w = 0.5 * length * wg * rho_a
     phi = np.array([np.asarray(m.shape(x), dtype=float) for m in modes])  # n x q

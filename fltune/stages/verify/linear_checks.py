@@ -43,15 +43,59 @@ def payload_masses(robot) -> list[float]:
     return out
 
 
-def _bandpass(params: dict):
-    """The band-pass the runtime runs: the SOS, with its own -3 dB edges (not the file's labels)."""
-    from fltune.filters import BandPass
-    from fltune.params import sos_band_edges
+_BP_CACHE: dict = {}
+
+
+def _sos_key(params: dict) -> tuple:
     f = params["filter"]
     sos = np.asarray(f["sos"], dtype=float)
-    fs = float(params["sample_rate_hz"])
-    lo, hi, _ = sos_band_edges(sos, fs)
-    return BandPass(lo, hi, math.sqrt(lo * hi), 2 * int(sos.shape[0]), fs, sos)
+    return sos.shape, sos.tobytes(), float(params["sample_rate_hz"])
+
+
+def _bandpass(params: dict):
+    """The band-pass the runtime runs: the SOS, with its own -3 dB edges (not the file's labels).
+
+    Cached per SOS and sample rate (the edges are a brentq search on the SOS response)."""
+    from fltune.filters import BandPass
+    from fltune.params import sos_band_edges
+    key = ("bp",) + _sos_key(params)
+    hit = _BP_CACHE.get(key)
+    if hit is None:
+        sos = np.asarray(params["filter"]["sos"], dtype=float)
+        fs = float(params["sample_rate_hz"])
+        lo, hi, _ = sos_band_edges(sos, fs)
+        hit = BandPass(lo, hi, math.sqrt(lo * hi), 2 * int(sos.shape[0]), fs, sos)
+        _BP_CACHE[key] = hit
+        _trim(_BP_CACHE)
+    return hit
+
+
+def _trim(cache: dict, size: int = 32) -> None:
+    while len(cache) > size:
+        del cache[next(iter(cache))]
+
+
+def _loop_blocks(params: dict, bp) -> tuple:
+    """The numbers of the closed loop that come from the parameter set alone, computed once per set:
+    the discrete controller's (A, B, C, D) (:func:`fltune.linear.controller_dss`), the band-pass's
+    (:meth:`fltune.filters.BandPass.digital_ss`; None without a filter)."""
+    v = params["vbpsmc"]
+    gains = tuple(float(v[k]) for k in ("kp", "ki", "kd", "time_constant"))
+    T = 1.0 / float(params["sample_rate_hz"])
+    key = ("blocks", gains, T) + (_sos_key(params) if bp is not None else ())
+    hit = _BP_CACHE.get(key)
+    if hit is None:
+        from fltune.linear import controller_dss
+        c = controller_dss(*gains, T)
+        ctrl = tuple(np.asarray(x, float) for x in (c.A, c.B, c.C, c.D))
+        bpm = None
+        if bp is not None:
+            f = bp.digital_ss()
+            bpm = tuple(np.asarray(x, float) for x in (f.A, f.B, f.C, f.D))
+        hit = (ctrl, bpm)
+        _BP_CACHE[key] = hit
+        _trim(_BP_CACHE)
+    return hit
 
 
 def _sos_edges(params: dict) -> tuple[float, float]:
@@ -69,8 +113,14 @@ def _oscillatory(poles: np.ndarray, T: float):
 
 
 def loop_analysis(model, params: dict, *, delay: bool = False, n_grid: int = 3000,
-                  margins: bool = True) -> dict[str, Any]:
+                  margins: bool = True, interconnect: bool | None = None) -> dict[str, Any]:
     """Discrete closed-loop analysis of one model (one payload) with the PARAMS gains.
+
+    ``interconnect`` (default: only when ``margins``): build the loop with python-control's
+    ``interconnect`` (:func:`fltune.linear.joint_system`, :func:`fltune.linear.strain_loop`); otherwise
+    the same state matrices are assembled with numpy (:func:`fltune.linear.discrete_loop`, ~20x faster:
+    what every robustness sample runs). Both give the same poles to rounding
+    (``tests/test_loop_fast.py``). The margins need the python-control route.
 
     Returns
     -------
@@ -89,17 +139,27 @@ def loop_analysis(model, params: dict, *, delay: bool = False, n_grid: int = 300
     T = 1.0 / fs
     ks = float(params["strain_feedback"]["gain"])
     pd = plant_data_from_model(model)
-    js = joint_system(pd, kp, ki, kd, H, T=T, delay=delay)
     has_filter = bool(params.get("filter", {}).get("sos"))
     bp = _bandpass(params) if has_filter else None
-    if has_filter:
-        bp_ss = bp.digital_ss()
-        sl = strain_loop(js, bp_ss)
-        p_open = sl.poles(0.0)
-        p_cl = sl.poles(ks)
-    else:               # no band-pass: no strain feedback possible (K_s is then irrelevant)
+    if not has_filter:  # no band-pass: no strain feedback possible (K_s is then irrelevant)
         ks = 0.0
-        p_open = p_cl = js.poles()
+    if interconnect is None:
+        interconnect = margins
+    if interconnect:
+        js = joint_system(pd, kp, ki, kd, H, T=T, delay=delay)
+        if has_filter:
+            bp_ss = bp.digital_ss()
+            sl = strain_loop(js, bp_ss)
+            p_open = sl.poles(0.0)
+            p_cl = sl.poles(ks)
+        else:
+            p_open = p_cl = js.poles()
+    else:
+        from fltune.linear import discrete_loop
+        ctrl, bpm = _loop_blocks(params, bp)
+        dl = discrete_loop(pd, ctrl, T, delay=delay, bandpass=bpm)
+        p_open = dl.poles(0.0 if has_filter else None)
+        p_cl = dl.poles(ks) if has_filter else p_open
     # joint-controlled first flexible mode at K_s = 0: the oscillatory pole nearest the clamped mode 1
     wn_o, z_o, osc_o = _oscillatory(p_open, T)
     w_cl1 = model.basis[0].omega_rad_s
@@ -128,6 +188,8 @@ def loop_analysis(model, params: dict, *, delay: bool = False, n_grid: int = 300
     }
     if not margins:
         return out
+    if not interconnect:
+        raise ValueError("loop_analysis: the margins need interconnect=True")
     # margins on a dense log grid up to Nyquist
     w = np.logspace(math.log10(0.05), math.log10(0.999 * math.pi * fs), n_grid)
     zg = np.exp(1j * w * T)

@@ -160,6 +160,8 @@ def _robust_worst(rb: dict) -> dict:
         if isinstance(v, dict):
             p = v["sample"]
             where = p.get("corner") or f"{p['kind']} #{p['index']}"
+            if k == "tip_error_max_m_nominal_payload" and rb.get("nominal_payload", "all") != "all":
+                where = f"over the corners and sensitivity points only (not run per Monte Carlo sample), {where}"
             rows.append((k, (_fmt(v["value"]), f"{where}: payload {_fmt(p['payload_mass_kg'])} kg, E x"
                              f"{_fmt(p['youngs_factor'])}, damping x{_fmt(p['damping_factor'])}, friction "
                              f"x{_fmt(p['friction_factor'])}, delay {p['delay_samples']} sample(s)")))

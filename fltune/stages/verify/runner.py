@@ -44,6 +44,9 @@ class SimTask:
     band_rad: float = 0.0087
     #: runtime options (fltune.stages.verify.runtime_compare): runtime "python"|"c", precision, method, quantise_encoder
     runtime: dict | None = None
+    #: robustness runs with a payload schedule: also run with the runtime told the nominal payload
+    #: (``tip_error_max_m_nominal_payload``); run_verify sets it for the corners and sensitivity points
+    nominal_payload_run: bool = True
 
 
 @dataclass
@@ -118,15 +121,26 @@ def _model_for(params: dict, pert: dict | None):
         return model, cp
     key = ("pert", id(model), tuple(sorted((k, v) for k, v in pert.items())))
     if key not in _CACHE:
-        from fltune.model import build_model
         from .robustness import perturbed_robot
-        # the nominal model was cross-checked; a perturbed copy skips the FE check (~40 % of the build)
-        _CACHE[key] = build_model(perturbed_robot(model.robot, pert), n_modes=len(model.basis),
-                                  fe_check=False)
+        _CACHE[key] = _perturbed_model(model, perturbed_robot(model.robot, pert))
         if len(_CACHE) > 64:  # bounded memory in long Monte Carlo runs
             for k in [k for k in _CACHE if k[0] == "pert" and k != key][:32]:
                 del _CACHE[k]
     return _CACHE[key], cp
+
+
+def _perturbed_model(model, robot):
+    """The model of a perturbed copy ``robot`` of ``model.robot``: ``build_model(robot, n,
+    fe_check=False)`` (the nominal model was cross-checked; a perturbed copy skips the FE check), reusing
+    the mode shapes the perturbation leaves unchanged (:func:`fltune.model.rebuild_model`) from a
+    geometry build of the nominal robot made once per process."""
+    from fltune.model import build_model, rebuild_model
+    rkey = ("reference", id(model))
+    hit = _CACHE.get(rkey)
+    if hit is None or hit[0] is not model:
+        hit = (model, build_model(model.robot, n_modes=len(model.basis), fe_check=False))
+        _CACHE[rkey] = hit
+    return rebuild_model(hit[1], robot)
 
 
 def execute_task(task: SimTask) -> dict[str, Any]:
@@ -182,7 +196,10 @@ def execute_task(task: SimTask) -> dict[str, Any]:
                   "structural_damping_ratio_min": zs,
                   "linear_first_mode_damping_ratio": la["first_mode_damping_ratio"]})
     if told is not None and task.scenario == "robustness":
-        m.update(_nominal_payload_error(model, task, p, scen, m, told))
+        if task.nominal_payload_run:
+            m.update(_nominal_payload_error(model, task, p, scen, m, told))
+        else:
+            m["payload_told_kg"] = told
     m["joint_range_exceeded_rad"] = E.joint_range_exceeded(res.theta, model.robot.joint.range_rad)
     m["method"] = res.method
     m["velocity_limit_rad_s"] = float(p.velocity_limit_rad_s)
@@ -250,7 +267,8 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
                report_dir=None, progress: Callable | None = None, *, time_scale: float = 1.0,
                linear: bool = True, requirements: dict | None = None, runtime: str = "python",
                precision: str = "double", quantise_encoder: bool | None = None,
-               _task_runtime: dict | None = None, sensitivity: bool = False) -> VerifyResult:
+               _task_runtime: dict | None = None, sensitivity: bool = False,
+               nominal_payload: str = "corners") -> VerifyResult:
     """Verify a parameter set: linear checks, the paper's scenarios, robustness.
 
     Parameters
@@ -285,6 +303,11 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
         Override the scenarios' encoder quantisation (None: as defined by the scenarios).
     sensitivity : bool
         Run the one-at-a-time sensitivity study (fltune.stages.verify.sensitivity; default False).
+    nominal_payload : {"corners", "all"}
+        With a payload schedule, which robustness runs are repeated with the runtime told the nominal
+        payload (``tip_error_max_m_nominal_payload``, informational: no check judges it): the corners
+        and sensitivity points (default; the payload corners give its range), or also every Monte Carlo
+        sample (one more simulation per sample). docs/verify.md, "Payload telling".
 
     Returns
     -------
@@ -309,6 +332,9 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
         if nm not in SCENARIO_NAMES:
             raise InputError(f"unknown scenario {nm!r}; expected one of {', '.join(SCENARIO_NAMES)}",
                              field="--scenario")
+    if nominal_payload not in ("corners", "all"):
+        raise InputError(f"nominal_payload must be 'corners' or 'all', got {nominal_payload!r}",
+                         field="nominal_payload")
     if int(monte_carlo) < 0 or int(jobs) < 1:
         raise InputError(f"need monte_carlo >= 0 and jobs >= 1, got {monte_carlo}, {jobs}", field="--monte-carlo")
     if not (isinstance(params, dict) and "model" in params and "vbpsmc" in params):
@@ -357,7 +383,7 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
         perts = corners + [sample_perturbation(robot, seed, i) for i in range(int(monte_carlo))]
         for pt in perts:
             tasks.append(SimTask("robustness", rspec.runs[0], rspec, params, pt, False, tip_band, band,
-                                 _task_runtime))
+                                 _task_runtime, pt.get("kind") != "monte-carlo" or nominal_payload == "all"))
         for pt in corners:        # the requirements of collision and push, judged at every corner
             for nm in CORNER_SCENARIOS:
                 tasks.append(SimTask(nm, specs[nm].runs[0], specs[nm], params, pt, False, tip_band, band,
@@ -422,7 +448,7 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
         corner_worst = {nm: aggregate(runs, CORNER_WORST[nm]) for nm, runs in corner_runs.items() if runs}
         scen_out["robustness"] = {"n_samples": len(samples), "monte_carlo": int(monte_carlo), "seed": int(seed),
                                   "worst": worst, "samples": samples,
-                                  "n_corners": len(corners),
+                                  "n_corners": len(corners), "nominal_payload": nominal_payload,
                                   "corners": {nm: {"worst": corner_worst[nm], "runs": corner_runs[nm]}
                                               for nm in corner_worst}}
         checks += robustness_checks(worst, req, FINAL_ERROR_LIMIT_RAD, corner_worst)
@@ -436,7 +462,7 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
     if robust:
         definitions["robustness"]["corner_scenarios"] = list(CORNER_SCENARIOS)
     settings = {"scenarios": names, "monte_carlo": int(monte_carlo), "jobs": int(jobs), "seed": int(seed),
-                "time_scale": ts}
+                "time_scale": ts, "nominal_payload": nominal_payload}
     params_meta = {"params_input_hash": params.get("input_hash"), "name": params.get("name")}
     result = VerifyResult(all_passed(checks), checks, scen_out, lin_info, comparison, req, definitions,
                           settings, warnings, series, params_meta)
