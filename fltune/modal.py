@@ -159,10 +159,15 @@ def frequency_determinant(lam, mu: float, j_bar: float, j_hub_bar: float | None 
 def _det_at(lam: float, mu: float, j_bar: float, j_hub_bar: float | None) -> float:
     """:func:`frequency_determinant` at one lambda, bit for bit, without the array stacking.
 
-    The entries are built from the same numpy ufuncs (``cos``, ``sin``, ``exp`` and the power on a
-    1-element array, as :func:`boundary_matrix` evaluates them) and the same IEEE operations in the
-    same order, and the 4x4 determinant is the same LAPACK call: the value, and so every brentq
-    iterate, equals the array route's (``tests/test_modal_fast.py``)."""
+    The 4x4 determinant of :func:`_matrix_at` is the same LAPACK call as the array route's: the value,
+    and so every brentq iterate, equals it (``tests/test_model_rebuild.py``)."""
+    return float(np.linalg.det(_matrix_at(lam, mu, j_bar, j_hub_bar)))
+
+
+def _matrix_at(lam: float, mu: float, j_bar: float, j_hub_bar: float | None) -> np.ndarray:
+    """:func:`boundary_matrix` at one lambda, bit for bit: the entries come from the same numpy
+    ufuncs (``cos``, ``sin``, ``exp`` and the power on a 1-element array, as the array route evaluates
+    them) and the same IEEE operations in the same order."""
     la = np.asarray(lam, dtype=float)
     c, s, e = float(np.cos(la)), float(np.sin(la)), float(np.exp(-la))
     l3 = float((la[..., None] ** 3)[0])
@@ -179,7 +184,7 @@ def _det_at(lam: float, mu: float, j_bar: float, j_hub_bar: float | None) -> flo
     b = mu * lf
     q = 1.0 + b
     r4 = ((s + b * c) / q, (-c + b * s) / q, (-e + b * e) / q, (1.0 + b * 1.0) / q)
-    return float(np.linalg.det(np.array(((1.0, 0.0, 1.0, e), r2, r3, r4))))
+    return np.array(((1.0, 0.0, 1.0, e), r2, r3, r4))
 
 
 _GRID_CACHE: dict = {}
@@ -201,7 +206,7 @@ def _scan_grid(upper: float, hi: float, step: float, grid: np.ndarray) -> np.nda
 _LO_GRID = np.geomspace(1e-3, 0.5, 120, endpoint=False)
 _LO_GRID.flags.writeable = False
 #: grid points per determinant batch of the root scan (after the geometric part below 0.5)
-_SCAN_CHUNK = 256
+_SCAN_CHUNK = 384
 
 
 def eigenvalue_roots(n: int, mu: float, j_bar: float, j_hub_bar: float | None = None,
@@ -371,7 +376,7 @@ def exact_modes(beam: BeamData, n: int = 3, boundary: str = "clamped") -> list[E
     L = beam.length_m
     modes = []
     for i, lam in enumerate(lams):
-        mat = boundary_matrix(lam, beam.mu, beam.j_bar, jh)
+        mat = _matrix_at(lam, beam.mu, beam.j_bar, jh)     # == boundary_matrix(lam, ...)
         _, _, vh = np.linalg.svd(mat)
         v = vh[-1]
         beta = lam / L

@@ -268,9 +268,22 @@ def human_push_metrics(res, meta: dict, band_rad: float) -> dict:
 
 
 def robustness_metrics(res, meta: dict, tip_band_m: float) -> dict:
-    """Per-sample robustness figures (the free-motion subset + ``finite``, ``final_error_rad``)."""
-    fm = free_motion_metrics(res, meta, tip_band_m)
-    out = {k: fm[k] for k in ("tip_error_max_m", "residual_vibration_strain", "max_joint_velocity_rad_s",
-                              "overshoot_rad", "peak_torque_nm", "finite")}
-    out["final_error_rad"] = float(abs(res.theta_d[-1] - res.theta[-1])) if fm["finite"] else math.inf
-    return out
+    """Per-sample robustness figures (the free-motion subset + ``finite``, ``final_error_rad``).
+
+    The same numbers as the keys of :func:`free_motion_metrics` they are named after (the same
+    functions on the same windows), without the figures a sample does not report (settling time,
+    mean error, tip radius, proxy speed)."""
+    t = res.t
+    err = M.tip_ray_error(res.tip_x, res.tip_y, res.theta_d)
+    tip, vib, over = [], [], []
+    for st in meta["steps"]:
+        w = M.window_mask(t, st["t_end_move_s"] + meta["settle_s"], st["t_end_hold_s"])
+        mv = M.window_mask(t, st["t_start_s"], st["t_end_hold_s"])
+        tip.append(M.max_abs(err, w))
+        vib.append(M.residual_vibration(t, res.strain_true, w))
+        over.append(M.step_overshoot(res.tip_angle[mv], st["from_rad"], st["to_rad"]))
+    finite = _finite(res)
+    return {"tip_error_max_m": max(tip), "residual_vibration_strain": max(vib),
+            "max_joint_velocity_rad_s": M.max_abs(res.theta_dot), "overshoot_rad": max(over),
+            "peak_torque_nm": M.max_abs(res.torque_applied), "finite": finite,
+            "final_error_rad": float(abs(res.theta_d[-1] - res.theta[-1])) if finite else math.inf}

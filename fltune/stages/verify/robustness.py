@@ -162,13 +162,15 @@ def perturbed_robot(robot, pert: dict[str, Any]):
                 if key == "friction_factor" and "joint.coulomb_friction" not in pert:
                     out = QUANTITIES["joint.coulomb_friction"].apply(
                         out, QUANTITIES["joint.coulomb_friction"].nominal(out) * v)
-    for q in uncertain_quantities(robot):
+    table = uncertain_quantities(robot)
+    for q in table:
         if q.key in pert and pert[q.key] is not None:
             v = float(pert[q.key])
             if v != float(q.nominal(robot)) or q.key == "payload.mass":
                 out = q.apply(out, v)
+    keys = {q.key for q in table}
     for path, qq in QUANTITIES.items():     # path keys outside the robot's table (e.g. a sweep)
-        if path in pert and pert[path] is not None and path not in {q.key for q in uncertain_quantities(robot)}:
+        if path in pert and pert[path] is not None and path not in keys:
             out = qq.apply(out, float(pert[path]))
     return out
 
