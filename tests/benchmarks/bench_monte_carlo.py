@@ -1,21 +1,39 @@
 """Benchmark: verify's Monte Carlo throughput on the paper recipe's robustness scenario.
 
 Prints, from the same run:
-- one core, in this process: samples/s with the FE cross-check rebuilt per perturbed model (the
-  baseline, what every sample paid before) and without it (``build_model(fe_check=False)``);
-- 2 local Dask workers on N samples (default 1000, ``FLTUNE_BENCH_MC_N``): the workers' start-up
-  (cluster, imports, warm-up plugin) apart from the compute, and the compute rate against one core.
+- one core, in this process, interleaved (old, new, old, new, ...): samples/s in wall and in CPU time
+  (``time.process_time``: what the machine's load changes least) of
+  * the **old route**: every perturbed model from ``build_model(perturbed_robot(...), fe_check=False)``
+    with the former numerics (element-by-element root scan, quadrature nodes recomputed per call), the
+    linear analysis through python-control's ``interconnect`` with the band-pass edges searched per
+    sample, the full free-motion metrics, and the nominal-payload second run for every sample;
+  * the **new route** (today's code): perturbed models reuse the nominal shapes
+    (``fltune.model.rebuild_model``), numpy-assembled closed loop (``fltune.linear.discrete_loop``),
+    nominal-payload run at the corners only (``run_verify(nominal_payload="corners")``);
+  the ratio of the medians, the marginal rate per Monte Carlo sample (the corners, run once, taken
+  out: ``(t(N) - t(0)) / N``), and where the new route's CPU time goes (simulation loop, model,
+  linear, metrics, the rest);
+- 2 local Dask workers on N samples (default 1000, ``FLTUNE_BENCH_MC_N``; 0 skips it): the workers'
+  start-up (cluster, imports, warm-up plugin) apart from the compute, and the compute rate against one
+  core.
 
-Targets (issue 15): >= 60 samples/s on one core; near-linear 2-worker scaling for N >= 1000 once the
-workers have started. Run: ``python -m pytest tests/benchmarks/bench_monte_carlo.py -s``
+Targets (issue 15, issue 16): >= 60 samples/s on one core; near-linear 2-worker scaling for N >= 1000
+once the workers have started. Run: ``python -m pytest tests/benchmarks/bench_monte_carlo.py -s``
+(``FLTUNE_BENCH_MC_SERIAL`` samples per timed run, default 100; ``FLTUNE_BENCH_MC_ROUNDS`` interleaved
+rounds, default 2).
 """
 
 from __future__ import annotations
 
+import collections
+import contextlib
+import math
 import os
+import statistics
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import fltune
@@ -23,6 +41,7 @@ import fltune
 RECIPE = Path(fltune.__file__).parent / "recipes" / "paper-al-beam.yaml"
 N_SERIAL = int(os.environ.get("FLTUNE_BENCH_MC_SERIAL", "100"))
 N_SCALE = int(os.environ.get("FLTUNE_BENCH_MC_N", "1000"))
+ROUNDS = int(os.environ.get("FLTUNE_BENCH_MC_ROUNDS", "2"))
 
 
 @pytest.fixture(scope="module")
@@ -33,43 +52,178 @@ def params():
     return design_parameters(build_model(load_robot(RECIPE)))
 
 
-def _rate(params, n, jobs=1):
-    from fltune.stages.verify import run_verify
-    from fltune.stages.verify import runner
+# ------------------------------------------------------------------------------------ the old route
+def _legacy_roots(n, mu, j_bar, j_hub_bar=None, step=0.01, xtol=1e-14):
+    """The former eigenvalue scan: every grid cell in order, brentq on the array determinant."""
+    from scipy.optimize import brentq
+    from fltune.modal import frequency_determinant
+
+    def f(x):
+        return float(frequency_determinant(x, mu, j_bar, j_hub_bar))
+    upper, grid = 0.5, np.geomspace(1e-3, 0.5, 120, endpoint=False)
+    while True:
+        hi = upper + math.pi * (n + 2)
+        grid = np.concatenate([grid, np.arange(upper, hi, step)])
+        vals = frequency_determinant(grid, mu, j_bar, j_hub_bar)
+        roots = []
+        for i in range(len(grid) - 1):
+            a, b = vals[i], vals[i + 1]
+            if a == 0.0:
+                roots.append(float(grid[i]))
+            elif a * b < 0.0:
+                roots.append(brentq(f, grid[i], grid[i + 1], xtol=xtol, rtol=4 * np.finfo(float).eps))
+            if len(roots) >= n:
+                return np.array(roots[:n])
+        upper = hi
+
+
+def _legacy_nodes(length_m, panels=16, order=24):
+    t, w = np.polynomial.legendre.leggauss(order)
+    edges = np.linspace(0.0, length_m, panels + 1)
+    h = np.diff(edges)
+    return ((edges[:-1, None] + 0.5 * h[:, None] * (t[None, :] + 1.0)).ravel(),
+            (0.5 * h[:, None] * w[None, :]).ravel())
+
+
+@contextlib.contextmanager
+def old_route():
+    """Today's code with the per-sample work of the former route put back (see the module docstring)."""
+    import fltune.modal as modal
+    import fltune.sim.dynamics as dyn
+    from fltune.model import build_model
+    from fltune.stages.verify import evaluate, linear_checks, runner
+
+    mp = pytest.MonkeyPatch()
+    real_la = linear_checks.loop_analysis
+    real_bp = linear_checks._bandpass
+
+    def bandpass_uncached(params):
+        linear_checks._BP_CACHE.clear()
+        return real_bp(params)
+
+    def robustness_metrics(res, meta, tip_band_m):
+        fm = evaluate.free_motion_metrics(res, meta, tip_band_m)
+        out = {k: fm[k] for k in ("tip_error_max_m", "residual_vibration_strain", "max_joint_velocity_rad_s",
+                                  "overshoot_rad", "peak_torque_nm", "finite")}
+        out["final_error_rad"] = float(abs(res.theta_d[-1] - res.theta[-1])) if fm["finite"] else math.inf
+        return out
+    mp.setattr(runner, "_perturbed_model",
+               lambda model, robot: build_model(robot, n_modes=len(model.basis), fe_check=False))
+    mp.setattr(linear_checks, "loop_analysis", lambda *a, **k: real_la(*a, **{**k, "interconnect": True}))
+    mp.setattr(linear_checks, "_bandpass", bandpass_uncached)
+    mp.setattr(modal, "eigenvalue_roots", _legacy_roots)
+    mp.setattr(modal, "gauss_legendre_nodes", _legacy_nodes)
+    mp.setattr(dyn, "_leggauss", np.polynomial.legendre.leggauss)
+    mp.setattr(evaluate, "robustness_metrics", robustness_metrics)
+    try:
+        yield
+    finally:
+        mp.undo()
+
+
+# ------------------------------------------------------------------------------------ timing
+def _timed(params, n, old, acc=None):
+    from fltune.stages.verify import run_verify, runner
     runner._CACHE.clear()
-    run_verify(params, scenarios=["robustness"], monte_carlo=0, linear=False)     # nominal model, imports
-    t = time.perf_counter()
-    r = run_verify(params, scenarios=["robustness"], monte_carlo=n, jobs=jobs, linear=False)
-    wall = time.perf_counter() - t
-    return r.scenarios["robustness"]["n_samples"], wall, r
+    kw = {"nominal_payload": "all"} if old else {}
+    with old_route() if old else contextlib.nullcontext():
+        run_verify(params, scenarios=["robustness"], monte_carlo=0, linear=False, **kw)   # imports, caches
+        if acc is not None:
+            acc.clear()
+        t, c = time.perf_counter(), time.process_time()
+        r = run_verify(params, scenarios=["robustness"], monte_carlo=n, linear=False, **kw)
+        return r, time.perf_counter() - t, time.process_time() - c
 
 
-def test_bench_monte_carlo(params, monkeypatch):
-    import fltune.model as fm
+@contextlib.contextmanager
+def split():
+    """CPU time by part of a sample (the new route): simulation loop, model, linear, metrics."""
+    import fltune.sim.compiled as C
+    from fltune.stages.verify import evaluate, linear_checks, runner
+    acc = collections.Counter()
+    mp = pytest.MonkeyPatch()
+
+    def wrap(owner, name, label):
+        real = getattr(owner, name)
+
+        def w(*a, **k):
+            t = time.process_time()
+            try:
+                return real(*a, **k)
+            finally:
+                acc[label] += time.process_time() - t
+        mp.setattr(owner, name, w)
+    wrap(C.CompiledLoop, "run", "simulation loop (compiled, integ's)")
+    wrap(runner, "_model_for", "perturbed model")
+    wrap(linear_checks, "loop_analysis", "linear analysis")
+    for f in ("robustness_metrics", "collision_metrics", "human_push_metrics"):
+        wrap(evaluate, f, "metrics")
+    try:
+        yield acc
+    finally:
+        mp.undo()
+
+
+def test_bench_monte_carlo(params):
     from fltune.scale import engine
+    from fltune.stages.verify import runner
 
-    real = fm.build_model
-    monkeypatch.setattr(fm, "build_model", lambda robot, *a, **k: real(robot, *a, **{**k, "fe_check": True}))
-    n0, w0, r0 = _rate(params, N_SERIAL)
-    monkeypatch.setattr(fm, "build_model", real)
-    n1, w1, r1 = _rate(params, N_SERIAL)
-    assert r0.scenarios["robustness"]["worst"] == r1.scenarios["robustness"]["worst"]   # same physics
-    base, after = n0 / w0, n1 / w1
-    print(f"\nMonte Carlo, paper recipe robustness scenario ({r1.definitions['robustness']['duration_s']:.1f} s "
-          f"simulated per sample), one core, in-process:")
-    print(f"  baseline (FE cross-check per perturbed model): {base:6.1f} samples/s  ({n0} in {w0:.1f} s)")
-    print(f"  after    (no FE cross-check per sample)      : {after:6.1f} samples/s  ({n1} in {w1:.1f} s)"
-          f"  x{after / base:.2f}")
-    print(f"  target 60 samples/s: {'met' if after >= 60 else f'not met ({60 / after:.2f}x to go)'}")
+    rates = {True: [], False: []}
+    res = {}
+    for _ in range(max(1, ROUNDS)):
+        for old in (True, False):
+            r, wall, cpu = _timed(params, N_SERIAL, old)
+            n = r.scenarios["robustness"]["n_samples"]
+            rates[old].append((n / wall, n / cpu, wall, cpu))
+            res[old] = r
+    ro, rn = res[True].scenarios["robustness"], res[False].scenarios["robustness"]
+    for k, w in ro["worst"].items():                       # same physics (the nominal-payload figure apart)
+        if isinstance(w, dict) and k != "tip_error_max_m_nominal_payload":
+            assert rn["worst"][k]["value"] == pytest.approx(w["value"], rel=1e-9), k
+    assert [(c.name, c.passed) for c in res[True].checks] == [(c.name, c.passed) for c in res[False].checks]
+    _, _, c0_new = _timed(params, 0, False)
+    _, _, c0_old = _timed(params, 0, True)
+    n = rn["n_samples"]
+    med = {k: (statistics.median(v[0] for v in rates[k]), statistics.median(v[1] for v in rates[k]),
+               min(v[3] for v in rates[k])) for k in rates}
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
+    print(f"\nMonte Carlo, paper recipe robustness scenario ({res[False].definitions['robustness']['duration_s']:.1f} s "
+          f"simulated per sample), one core, in-process, N = {N_SERIAL} (+ {rn['n_corners']} corners = {n} "
+          f"samples, {2 * rn['n_corners']} corner collision/push runs), {ROUNDS} interleaved rounds, "
+          f"load average {load:.1f}:")
+    for k, label in ((True, "old route"), (False, "new route")):
+        w, c, cbest = med[k]
+        print(f"  {label}: {w:6.1f} samples/s wall, {c:6.1f} samples/s CPU (median); best CPU {n / cbest:6.1f}/s")
+    print(f"  ratio new/old: x{med[False][0] / med[True][0]:.2f} wall, x{med[False][1] / med[True][1]:.2f} CPU")
+    for k, c0, label in ((True, c0_old, "old"), (False, c0_new, "new")):
+        marg = N_SERIAL / max(med[k][2] - c0, 1e-9)
+        print(f"  marginal, corners taken out ({label}): {marg:6.1f} Monte Carlo samples per CPU-second "
+              f"(corners alone {c0:.2f} s CPU)")
+    best = n / med[False][2]
+    print(f"  target 60 samples/s on one core: {'met' if best >= 60 else f'not met ({60 / best:.2f}x to go)'} "
+          f"at N = {N_SERIAL} in CPU time")
+    runner._CACHE.clear()
+    with split() as acc:
+        _, _, cpu = _timed(params, N_SERIAL, False, acc)
+    print(f"  where the new route's CPU time goes ({cpu:.2f} s, {n} samples):")
+    for k, v in acc.most_common():
+        print(f"    {k:38s} {v:6.2f} s  {100 * v / cpu:5.1f} %  {1e3 * v / n:6.2f} ms/sample")
+    rest = cpu - sum(acc.values())
+    print(f"    {'rest (prepare, unpack, scheduling)':38s} {rest:6.2f} s  {100 * rest / cpu:5.1f} %  "
+          f"{1e3 * rest / n:6.2f} ms/sample")
 
-    n1k, w_serial, _ = _rate(params, N_SCALE)
-    n2k, w_two, _ = _rate(params, N_SCALE, jobs=2)
+    if N_SCALE <= 0:
+        return
+    _, w_serial, _ = _timed(params, N_SCALE, False)
+    from fltune.stages.verify import run_verify
+    r2 = run_verify(params, scenarios=["robustness"], monte_carlo=N_SCALE, jobs=2, linear=False)
+    n1k = r2.scenarios["robustness"]["n_samples"]
     st = dict(engine.LAST_STATS)
-    comp = st.get("compute_s", w_two)
+    comp = st.get("compute_s", math.nan)
     print(f"\n{N_SCALE} samples ({n1k} runs incl. payload corners):")
     print(f"  1 core, in-process     : {w_serial:6.1f} s = {n1k / w_serial:6.1f} samples/s")
-    print(f"  2 local Dask workers   : {w_two:6.1f} s wall; worker start-up {st.get('startup_s', float('nan')):.1f} s "
-          f"(cluster + imports + warm-up, paid once), compute {comp:.1f} s = {n2k / comp:6.1f} samples/s "
+    print(f"  2 local Dask workers   : worker start-up {st.get('startup_s', float('nan')):.1f} s "
+          f"(cluster + imports + warm-up, paid once), compute {comp:.1f} s = {n1k / comp:6.1f} samples/s "
           f"({st.get('n_tasks')} tasks)")
-    print(f"  scaling once started   : x{(n2k / comp) / (n1k / w_serial):.2f} of one core (ideal x2.00; "
+    print(f"  scaling once started   : x{(n1k / comp) / (n1k / w_serial):.2f} of one core (ideal x2.00; "
           f"{os.cpu_count()} cores on this machine, shared)")

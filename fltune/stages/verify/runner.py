@@ -143,6 +143,19 @@ def _perturbed_model(model, robot):
     return rebuild_model(hit[1], robot)
 
 
+def _with_overrides(cp, overrides):
+    """``cp.replace(**overrides)``, made once per (parameter set, run) in this process (the replace
+    re-validates the whole set: ~2 ms, paid again by every corner run of the same scenario before)."""
+    if not overrides:
+        return cp
+    key = ("overrides", id(cp), tuple(overrides))
+    hit = _CACHE.get(key)
+    if hit is None or hit[0] is not cp:
+        hit = (cp, cp.replace(**dict(overrides)))
+        _CACHE[key] = hit
+    return hit[1]
+
+
 def execute_task(task: SimTask) -> dict[str, Any]:
     """Run one simulation and compute its metrics (top level: picklable for worker processes)."""
     import dataclasses
@@ -151,7 +164,7 @@ def execute_task(task: SimTask) -> dict[str, Any]:
     from fltune.sim import simulate
 
     model, cp = _model_for(task.params, task.perturbation)
-    p = cp.replace(**dict(task.run.overrides)) if task.run.overrides else cp
+    p = _with_overrides(cp, task.run.overrides)
     ctrl = make_controller(task.run.controller, p)
     model, told = _tell_payload(model, task, ctrl)     # issue 12/13: gauge scale, set_payload
     scen = task.spec.scenario
