@@ -254,6 +254,37 @@ def _curvature_grid(length_m: float) -> np.ndarray:
     return g
 
 
+#: every how many points of the 4001-point grid the curvature is first evaluated (then refined)
+_COARSE = 16
+
+
+def _max_abs_curvature(exact, length_m: float) -> float:
+    """``max |phi''|`` over ``linspace(0, L, 4001)``: the same float, from a fraction of the points.
+
+    ``|phi''|`` is evaluated every ``_COARSE`` points (both ends included). No grid point is more than
+    ``_COARSE/2`` steps ``h`` from one of them, and ``|phi'''| <= beta^3 (|a| + |b| + |c| + |d|)`` on
+    [0, L] (stable basis), so a grid point can exceed the coarse maximum only in an interval whose
+    larger end is within ``beta^3 sum|coef| (_COARSE/2) h`` of it (plus a rounding allowance). Those
+    intervals are evaluated point by point; the maximum over everything evaluated is the maximum over
+    the whole grid (``tests/test_model_rebuild.py`` compares with the full evaluation)."""
+    xx = _curvature_grid(length_m)
+    n = xx.size
+    step = _COARSE if (n - 1) % _COARSE == 0 else 1
+    gc = np.abs(exact.derivative(np.ascontiguousarray(xx[::step]), 2))
+    mc = float(np.max(gc))
+    if step == 1 or not math.isfinite(mc):
+        return mc
+    b = abs(float(exact.beta_per_m))
+    bound = b ** 3 * float(sum(abs(float(c)) for c in exact.stable)) * (step / 2) * (length_m / (n - 1))
+    margin = bound * (1.0 + 1e-6) + 1e-9 * mc
+    cand = np.flatnonzero(np.maximum(gc[:-1], gc[1:]) + margin >= mc)
+    if cand.size == 0:
+        return mc
+    fine = (cand[:, None] * step + np.arange(1, step)[None, :]).ravel()
+    gf = np.abs(exact.derivative(np.ascontiguousarray(xx[fine]), 2))
+    return max(mc, float(np.max(gf)))
+
+
 def _mode_quantities(beam, exact, robot, boundary: str, damping: float, fe_omega: float,
                      fe_ok: bool) -> Mode:
     from fltune.modal import gauss_legendre_nodes
@@ -269,8 +300,7 @@ def _mode_quantities(beam, exact, robot, boundary: str, damping: float, fe_omega
     h2 = robot.link.section.outer_fiber_m
     curv_s = float(exact.derivative(xs, 2))
     strain = h2 * curv_s
-    xx = _curvature_grid(L)
-    cmax = float(np.max(np.abs(exact.derivative(xx, 2))))
+    cmax = _max_abs_curvature(exact, L)
     ratio = abs(curv_s) / cmax if cmax > 0 else float("nan")
     f = exact.frequency_hz
     return Mode(

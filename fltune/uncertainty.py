@@ -239,8 +239,12 @@ def scale_model_strain(model, s: float):
     if s == 1.0:
         return model
 
-    def sc(modes):
-        return tuple(dataclasses.replace(m, strain_per_modal_coordinate=m.strain_per_modal_coordinate * s)
-                     for m in modes)
+    done: dict = {}
+
+    def sc(modes):      # a set shared by two fields (modes is clamped_modes when clamped): scaled once
+        if id(modes) not in done:
+            done[id(modes)] = tuple(dataclasses.replace(m, strain_per_modal_coordinate=m.strain_per_modal_coordinate * s)
+                                    for m in modes)
+        return done[id(modes)]
     return dataclasses.replace(model, modes=sc(model.modes), clamped_modes=sc(model.clamped_modes),
                                hub_modes=sc(model.hub_modes))

@@ -194,3 +194,22 @@ def test_a_model_with_measured_modes_is_no_reference(nominal):
                                                             for m in ref.basis))
     robot = model.robot.with_payload_mass(0.03)
     _assert_same(build_model(robot, len(model.basis), fe_check=False), rebuild_model(measured, robot))
+
+
+def test_curvature_maximum_from_the_coarse_grid_is_the_full_grid_maximum():
+    """The gauge-node ratio's max |phi''| (coarse grid + refined intervals) equals the 4001-point one."""
+    from fltune.modal import BeamData, exact_modes
+    from fltune.model import _curvature_grid, _max_abs_curvature
+    rng = np.random.default_rng(7)
+    n_checked = 0
+    for _ in range(8):
+        beam = BeamData(length_m=float(rng.uniform(0.2, 2.0)), ei_n_m2=float(rng.uniform(0.5, 50.0)),
+                        rho_a_kg_m=float(rng.uniform(0.02, 1.0)), tip_mass_kg=float(rng.choice([0.0, rng.uniform(0, 0.5)])),
+                        tip_inertia_kg_m2=float(rng.choice([0.0, 10 ** rng.uniform(-8, -3)])),
+                        hub_inertia_kg_m2=float(10 ** rng.uniform(-3, 0)))
+        for bnd in ("clamped", "pinned-hub"):
+            for e in exact_modes(beam, 10, bnd):
+                full = float(np.max(np.abs(e.derivative(_curvature_grid(beam.length_m), 2))))
+                assert _max_abs_curvature(e, beam.length_m) == full
+                n_checked += 1
+    assert n_checked == 160
