@@ -1,7 +1,8 @@
 """Robustness: the requirements over the declared uncertainty, at corners and Monte Carlo samples.
 
 Each sample is a perturbed :class:`~fltune.robot.Robot` (``dataclasses.replace``) rebuilt into a model
-with :func:`fltune.model.build_model` (same number of modes); the controller keeps the nominal
+by :func:`fltune.model.rebuild_model` (equal to ``build_model(robot, fe_check=False)``, same number of
+modes, reusing the nominal mode shapes the perturbation leaves); the controller keeps the nominal
 parameters. The uncertain quantities are data: the robot file's ``uncertainty`` section, or its defaults
 (fltune.uncertainty.default_uncertainty: rotor inertia x [0.7, 1.3], payload over ``payload.mass_range``,
 E x [0.95, 1.05], modal damping x log-uniform [0.5, 2], each friction term x [0.5, 1.5], delay 0-2
