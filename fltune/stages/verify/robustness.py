@@ -1,7 +1,8 @@
 """Robustness: the requirements over the declared uncertainty, at corners and Monte Carlo samples.
 
 Each sample is a perturbed :class:`~fltune.robot.Robot` (``dataclasses.replace``) rebuilt into a model
-with :func:`fltune.model.build_model` (same number of modes); the controller keeps the nominal
+by :func:`fltune.model.rebuild_model` (equal to ``build_model(robot, fe_check=False)``, same number of
+modes, reusing the nominal mode shapes the perturbation leaves); the controller keeps the nominal
 parameters. The uncertain quantities are data: the robot file's ``uncertainty`` section, or its defaults
 (fltune.uncertainty.default_uncertainty: rotor inertia x [0.7, 1.3], payload over ``payload.mass_range``,
 E x [0.95, 1.05], modal damping x log-uniform [0.5, 2], each friction term x [0.5, 1.5], delay 0-2
@@ -162,13 +163,15 @@ def perturbed_robot(robot, pert: dict[str, Any]):
                 if key == "friction_factor" and "joint.coulomb_friction" not in pert:
                     out = QUANTITIES["joint.coulomb_friction"].apply(
                         out, QUANTITIES["joint.coulomb_friction"].nominal(out) * v)
-    for q in uncertain_quantities(robot):
+    table = uncertain_quantities(robot)
+    for q in table:
         if q.key in pert and pert[q.key] is not None:
             v = float(pert[q.key])
             if v != float(q.nominal(robot)) or q.key == "payload.mass":
                 out = q.apply(out, v)
+    keys = {q.key for q in table}
     for path, qq in QUANTITIES.items():     # path keys outside the robot's table (e.g. a sweep)
-        if path in pert and pert[path] is not None and path not in {q.key for q in uncertain_quantities(robot)}:
+        if path in pert and pert[path] is not None and path not in keys:
             out = qq.apply(out, float(pert[path]))
     return out
 
