@@ -71,20 +71,15 @@ def test_refused_point_is_a_row_and_exit_0(tmp_path, paper_recipe):
 
 
 def test_crashed_point_is_failed_and_exit_1(tmp_path, paper_recipe, monkeypatch):
-    import fltune.model as fm
-    real = fm.build_model
-
-    def flaky(robot, *a, **k):
-        if abs(robot.link.section.thickness_m - 0.0035) < 1e-9:
-            raise RuntimeError("solver blew up")
-        return real(robot, *a, **k)
-    monkeypatch.setattr(fm, "build_model", flaky)
+    # points run in a worker process: the crash is injected through the test-only hook, which travels
+    # inside the point's task (fltune.scale.points.TEST_FAULT_ENV)
+    monkeypatch.setenv("FLTUNE_TEST_SWEEP_FAULT", "1:crash")
     r, out = _sweep(tmp_path, f"robot: {paper_recipe}\nstage: identify\naxes:\n"
                               "  link.section.thickness: [0.0032, 0.0035]\n")
     assert r.exit_code == 1, r.output
     rows = read_csv_rows(out)
     assert [x["status"] for x in rows] == ["ok", "failed"]
-    assert "RuntimeError: solver blew up" in rows[1]["reason"]
+    assert "RuntimeError: test fault injected" in rows[1]["reason"]
     # a failed point is not cached: a resumed sweep runs it again
     assert len(list((tmp_path / "s.cache").glob("*.json"))) == 1
 

@@ -21,6 +21,12 @@ times, default 3); a task that keeps killing workers ends as ``on_lost(item, exc
 Determinism: ``fn`` is called once per item with nothing but the item, and the results are placed by
 item index, so the output does not depend on the scheduler, the worker count, the batch size or the
 completion order (as long as ``fn`` itself is a pure function of its item).
+
+A time limit (``timeout=``, :mod:`fltune.scale.time_limit`): each item is one task; an item still
+running ``timeout`` s after it started gets ``on_timeout(item, timeout)`` as its result, and the worker
+that ran it is restarted through its nanny (Dask cannot interrupt a running function). With a time
+limit, ``"local"`` without ``workers`` runs on a LocalCluster of one worker process instead of in this
+process, so that a hung item can never hang the caller.
 """
 
 from __future__ import annotations
@@ -128,10 +134,14 @@ def scheduler_option(ctx, param, value):
         raise click.BadParameter(exc.detail) from None
 
 
-def describe_scheduler(scheduler: str | None, workers: int | None, n_items: int) -> str:
-    """One line saying where the work will run (for stderr)."""
+def describe_scheduler(scheduler: str | None, workers: int | None, n_items: int,
+                       isolated: bool = False) -> str:
+    """One line saying where the work will run (for stderr); ``isolated``: with a time limit (a
+    "local" run without workers goes to one worker process, see :func:`map_ordered`)."""
     sched = scheduler or default_scheduler()[0]
     if sched == "local":
+        if isolated and n_items >= 1 and (not workers or workers <= 1):
+            return "one local Dask worker process"
         if not workers or workers <= 1 or n_items <= 1:
             return "in this process"
         return f"a local Dask cluster of {workers} worker processes"
@@ -206,12 +216,24 @@ def _quiet_logs():
         logging.getLogger(name).setLevel(logging.CRITICAL)
 
 
+def _local_config(timeout: float | None) -> dict:
+    """dask config of a LocalCluster that keeps a time limit: the scheduler sends a 1-thread worker
+    one task at a time (a task queued on a worker behind a hung one would wait for its restart), and
+    does not drop a worker whose event loop a hung task blocks (no heartbeat) before the time limit
+    restarts it (a dropped hung worker could not be restarted)."""
+    if timeout is None:
+        return {}
+    return {"distributed.scheduler.worker-saturation": 1.0,
+            "distributed.scheduler.worker-ttl": f"{max(300.0, 2.0 * timeout + 60.0):.0f}s"}
+
+
 @contextlib.contextmanager
-def _client(scheduler: str, workers: int | None, stats: dict):
+def _client(scheduler: str, workers: int | None, stats: dict, timeout: float | None = None):
     """A connected ``distributed.Client`` (and its LocalCluster for ``"local"``), torn down after."""
     import os
 
     _quiet_logs()
+    import dask
     from distributed import Client
     t0 = time.perf_counter()
     cluster = None
@@ -220,8 +242,9 @@ def _client(scheduler: str, workers: int | None, stats: dict):
     try:
         if scheduler == "local":
             from distributed import LocalCluster
-            cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
-                                   dashboard_address=":0", silence_logs=logging.CRITICAL)
+            with dask.config.set(_local_config(timeout)):
+                cluster = LocalCluster(n_workers=max(1, int(workers or 1)), threads_per_worker=1,
+                                       processes=True, dashboard_address=":0", silence_logs=logging.CRITICAL)
             client = Client(cluster)
         else:
             _reachable(scheduler)
@@ -256,7 +279,9 @@ def map_ordered(fn: Callable[[Any], Any], items: Iterable[Any], *, scheduler: st
                 workers: int | None = None, progress: Callable[[int, Any], None] | None = None,
                 on_result: Callable[[int, Any], None] | None = None,
                 on_lost: Callable[[Any, BaseException], Any] | None = None,
-                batch_size: int | None = None, stats: dict | None = None) -> list:
+                batch_size: int | None = None, stats: dict | None = None,
+                timeout: float | None = None,
+                on_timeout: Callable[[Any, float], Any] | None = None) -> list:
     """``[fn(item) for item in items]``, possibly on a Dask cluster, in item order.
 
     Parameters
@@ -283,7 +308,15 @@ def map_ordered(fn: Callable[[Any], Any], items: Iterable[Any], *, scheduler: st
         items each).
     stats : dict, optional
         Filled with ``mode``, ``n_workers``, ``startup_s`` (cluster start / connection and worker
-        warm-up), ``compute_s`` and ``n_tasks``.
+        warm-up), ``compute_s`` and ``n_tasks``; with a time limit also ``timed_out`` (item indices),
+        ``restarted_workers`` and ``workers_not_restarted``.
+    timeout : float, optional
+        Wall-time limit per item, s (finite, > 0), from the item's first start on a worker. Each item
+        is then one task (``batch_size`` is ignored), and ``"local"`` without ``workers`` runs on one
+        worker process, never in this process. See :mod:`fltune.scale.time_limit`.
+    on_timeout : callable, optional
+        ``on_timeout(item, timeout) -> result`` for an item that ran out of time; without it such an
+        item raises :class:`TimeoutError`.
 
     Returns
     -------
@@ -294,19 +327,28 @@ def map_ordered(fn: Callable[[Any], Any], items: Iterable[Any], *, scheduler: st
     stats = stats if stats is not None else {}
     LAST_STATS.clear()
     try:
-        return _map_ordered(fn, items, scheduler, workers, progress, on_result, on_lost, batch_size, stats)
+        return _map_ordered(fn, items, scheduler, workers, progress, on_result, on_lost, batch_size, stats,
+                            timeout, on_timeout)
     finally:
         LAST_STATS.update(stats)
 
 
-def _map_ordered(fn, items, scheduler, workers, progress, on_result, on_lost, batch_size, stats) -> list:
+def _timed_out(item, timeout: float):
+    raise TimeoutError(f"timed out after {timeout:g} s")
+
+
+def _map_ordered(fn, items, scheduler, workers, progress, on_result, on_lost, batch_size, stats,
+                 timeout=None, on_timeout=None) -> list:
     amb_sched, amb_workers = default_scheduler()
     sched = validate_scheduler(scheduler or amb_sched)
     if workers is None and scheduler is None:
         workers = amb_workers
+    if timeout is not None:
+        from .time_limit import validate_timeout
+        timeout = validate_timeout(timeout, "timeout")
     n = len(items)
     results: list = [None] * n
-    if sched == "local" and (not workers or int(workers) <= 1 or n <= 1):
+    if timeout is None and sched == "local" and (not workers or int(workers) <= 1 or n <= 1):
         stats.update(mode="in-process", n_workers=1, startup_s=0.0, n_tasks=n)
         t = time.perf_counter()
         for i, it in enumerate(items):
@@ -321,7 +363,24 @@ def _map_ordered(fn, items, scheduler, workers, progress, on_result, on_lost, ba
         stats.update(mode="empty", n_workers=0, startup_s=0.0, compute_s=0.0, n_tasks=0)
         return results
     stats["mode"] = "local-cluster" if sched == "local" else "scheduler"
-    with _client(sched, workers, stats) as client:
+
+    def deliver(i, r):
+        results[i] = r
+        if on_result:
+            on_result(i, r)
+        if progress:
+            progress(i, r)
+
+    with _client(sched, workers, stats, timeout) as client:
+        if timeout is not None:
+            from .time_limit import run_with_time_limit
+            stats["n_tasks"] = n
+            t = time.perf_counter()
+            run_with_time_limit(client, fn, items, timeout, deliver=deliver,
+                                on_timeout=on_timeout or _timed_out, on_lost=on_lost, is_lost=_is_lost,
+                                stats=stats)
+            stats["compute_s"] = time.perf_counter() - t
+            return results
         from distributed import as_completed
         batches = _batches(items, stats.get("n_workers") or int(workers or 1), batch_size)
         stats["n_tasks"] = len(batches)
@@ -337,11 +396,7 @@ def _map_ordered(fn, items, scheduler, workers, progress, on_result, on_lost, ba
                         raise
                     out = [(i, on_lost(items[i], exc)) for i, _ in where[fut.key]]
                 for i, r in out:
-                    results[i] = r
-                    if on_result:
-                        on_result(i, r)
-                    if progress:
-                        progress(i, r)
+                    deliver(i, r)
         finally:
             client.cancel(futures)
         stats["compute_s"] = time.perf_counter() - t

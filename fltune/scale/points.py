@@ -17,7 +17,17 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["PointTask", "run_point", "point_hash", "failed_row", "BASE_COLUMNS"]
+__all__ = ["PointTask", "run_point", "point_hash", "failed_row", "timed_out_row", "BASE_COLUMNS",
+           "TEST_FAULT_ENV", "test_faults"]
+
+#: TEST-ONLY hook (not a CLI option, not a sweep-file key): ``FLTUNE_TEST_SWEEP_FAULT="1:hang,3:crash"``
+#: in the environment of the process that runs ``fltune sweep`` makes the points of those indices (point
+#: order, from 0) misbehave: ``hang`` sleeps forever (GIL released), ``hang-gil`` runs a regular
+#: expression that never ends while holding the GIL (the worker's event loop blocks too), ``crash``
+#: raises RuntimeError. The fault travels inside the point's task (:attr:`PointTask.test_fault`, not
+#: part of the point's hash), so it acts the same on every scheduler. Used by tests/test_sweep_timeout.py.
+TEST_FAULT_ENV = "FLTUNE_TEST_SWEEP_FAULT"
+_FAULTS = ("hang", "hang-gil", "crash")
 
 #: Columns every row has, in this order after the axis columns.
 BASE_COLUMNS = ("status", "reason", "stage_reached", "first_mode_hz", "second_mode_hz",
@@ -40,6 +50,7 @@ class PointTask:
     design: dict = field(default_factory=dict)
     verify: dict = field(default_factory=dict)
     source: str = "<sweep>"
+    test_fault: str | None = None  # TEST-ONLY (TEST_FAULT_ENV); never part of the point's identity
 
 
 def point_hash(task: PointTask) -> str:
@@ -63,6 +74,36 @@ def failed_row(task: PointTask, reason: str) -> dict[str, Any]:
     row = _row(task)
     row.update(status="failed", reason=reason)
     return row
+
+
+def timed_out_row(task: PointTask, timeout_s: float) -> dict[str, Any]:
+    """The row of a point that ran out of time (the same row on every scheduler)."""
+    return failed_row(task, f"timed out after {timeout_s:g} s (time limit per point: timeout_s / --timeout)")
+
+
+def test_faults(environ=None) -> dict[int, str]:
+    """TEST-ONLY: ``{point index: fault}`` from :data:`TEST_FAULT_ENV` (empty when unset)."""
+    import os
+    text = (os.environ if environ is None else environ).get(TEST_FAULT_ENV, "").strip()
+    out: dict[int, str] = {}
+    for part in filter(None, (p.strip() for p in text.split(","))):
+        idx, _, kind = part.partition(":")
+        if not idx.strip().isdigit() or kind.strip() not in _FAULTS:
+            raise ValueError(f"{TEST_FAULT_ENV}: expected INDEX:{'|'.join(_FAULTS)}, got {part!r}")
+        out[int(idx)] = kind.strip()
+    return out
+
+
+def _inject_test_fault(kind: str) -> None:
+    """TEST-ONLY: misbehave as :data:`TEST_FAULT_ENV` asks."""
+    import time
+    if kind == "crash":
+        raise RuntimeError(f"test fault injected ({TEST_FAULT_ENV})")
+    if kind == "hang-gil":
+        import re
+        re.match(r"(a+)+$", "a" * 64 + "b")   # catastrophic backtracking in C, the GIL held: ~2^64 steps
+    while True:                               # "hang" (and the end of "hang-gil", never reached)
+        time.sleep(1.0)
 
 
 def _f(x) -> float | None:
@@ -123,6 +164,8 @@ def run_point(task: PointTask) -> dict[str, Any]:
     row = _row(task)
     stage = "robot"
     try:
+        if task.test_fault:
+            _inject_test_fault(task.test_fault)
         from fltune.robot import robot_from_dict
         robot = robot_from_dict(task.robot, task.source)
         stage = "identify"

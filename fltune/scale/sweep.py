@@ -36,8 +36,9 @@ class SweepResult:
 def point_tasks(spec) -> list:
     """The :class:`~fltune.scale.points.PointTask` of every point, in point order."""
     from .grid import sweep_points
-    from .points import PointTask
+    from .points import PointTask, test_faults
     from .sweep_file import set_path
+    faults = test_faults()      # TEST-ONLY hook (points.TEST_FAULT_ENV); empty in normal use
     tasks = []
     for i, values in enumerate(sweep_points(spec)):
         robot = copy.deepcopy(spec.robot_dict)
@@ -45,13 +46,18 @@ def point_tasks(spec) -> list:
             set_path(robot, path, copy.deepcopy(v))
         tasks.append(PointTask(index=i, values=dict(values), robot=robot, stage=spec.stage,
                                modes=spec.modes, design=dict(spec.design), verify=dict(spec.verify),
-                               source=f"{spec.robot_path} (sweep point {i})"))
+                               source=f"{spec.robot_path} (sweep point {i})", test_fault=faults.get(i)))
     return tasks
 
 
 def _lost(task, exc) -> dict:
     from .points import failed_row
     return failed_row(task, f"worker lost: {type(exc).__name__}: {' '.join(str(exc).split())[:200]}")
+
+
+def _timed_out(task, timeout_s: float) -> dict:
+    from .points import timed_out_row
+    return timed_out_row(task, timeout_s)
 
 
 def _default_metric(rows: list[dict], stage: str) -> str:
@@ -63,7 +69,7 @@ def _default_metric(rows: list[dict], stage: str) -> str:
 
 def run_sweep(spec, output, *, scheduler: str = "local", workers: int | None = None, resume: bool = False,
               cache_dir=None, plot: bool = True, progress: Callable[[int, int, dict], None] | None = None,
-              ) -> SweepResult:
+              timeout_s: float | None = None) -> SweepResult:
     """Run a validated sweep and write its results.
 
     Parameters
@@ -83,6 +89,11 @@ def run_sweep(spec, output, *, scheduler: str = "local", workers: int | None = N
         Write the PNG.
     progress : callable, optional
         ``progress(done, total, row)`` after each point (cached points first).
+    timeout_s : float, optional
+        Wall-time limit per point, s (``--timeout``); default the sweep file's ``timeout_s``, else
+        :func:`fltune.scale.sweep_file.default_timeout_s` of the stage. A point still running after it
+        is a ``failed`` row ("timed out after N s"), not cached, and its worker is restarted; the
+        points always run in worker processes (one, without ``workers``), never in this process.
 
     Returns
     -------
@@ -119,14 +130,19 @@ def run_sweep(spec, output, *, scheduler: str = "local", workers: int | None = N
         if progress:
             progress(done[0], len(tasks), row)
 
-    stats: dict[str, Any] = {}
+    from .sweep_file import effective_timeout_s
+    limit = effective_timeout_s(spec, timeout_s)
+    stats: dict[str, Any] = {"timeout_s": limit}
     map_ordered(run_point, [tasks[i] for i in todo], scheduler=scheduler, workers=workers,
-                on_result=store, progress=tick, on_lost=_lost, batch_size=1, stats=stats)
+                on_result=store, progress=tick, on_lost=_lost, batch_size=1, stats=stats,
+                timeout=limit, on_timeout=_timed_out)
+    stats["timed_out"] = [todo[j] for j in stats.get("timed_out", [])]   # point indices
     final = [r for r in rows if r is not None]
     cols = R.columns_of(final, spec.axis_paths)
     meta = {"sweep": {"source": spec.source, "name": spec.name, "robot": str(spec.robot_path),
                       "stage": spec.stage, "axes": spec.axis_paths, "sampling": spec.sampling,
-                      "modes": spec.modes, "design": spec.design, "verify": spec.verify},
+                      "modes": spec.modes, "design": spec.design, "verify": spec.verify,
+                      "timeout_s": limit},
             "n_points": len(final),
             "counts": {s: sum(1 for r in final if r.get("status") == s) for s in ("ok", "refused", "failed")}}
     files = {"csv": R.write_csv(paths["csv"], final, cols),

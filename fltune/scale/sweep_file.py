@@ -13,6 +13,7 @@ point goes (``stage``) and that stage's options::
     design: {circle: false}                # fltune.stages.design options (DEFAULT_OPTIONS keys)
     verify: {monte_carlo: 16, time_scale: 1.0, seed: 0, scenarios: [robustness], requirements: {}}
     plot: {axes: [link.section.thickness, payload.mass], metric: damping_ratio}
+    timeout_s: 600                         # wall-time limit per point, s (default: by stage)
 
 Axis values are checked one at a time against the robot-file schema (each value set alone on the
 base robot must be a valid robot-file value for that path); combinations that the robot or a stage
@@ -31,13 +32,19 @@ from typing import Any
 from fltune.errors import InputError
 
 __all__ = ["SweepSpec", "Axis", "load_sweep", "sweep_from_dict", "STAGES", "SWEEP_KEYS",
-           "VERIFY_KEYS", "set_path"]
+           "VERIFY_KEYS", "set_path", "default_timeout_s", "effective_timeout_s", "DEFAULT_TIMEOUT_S"]
 
 STAGES = ("identify", "design", "verify")
 SWEEP_KEYS = ("name", "description", "robot", "stage", "axes", "sampling", "modes", "design",
-              "verify", "plot")
+              "verify", "plot", "timeout_s")
 VERIFY_KEYS = ("monte_carlo", "time_scale", "seed", "scenarios", "requirements")
 SAMPLING_METHODS = ("latin-hypercube",)
+#: Default wall-time limit per point, s, by stage: generous (x100 or more of a point on one idle core:
+#: identify ~0.3 s, design ~6 s, verify of the paper recipe ~20-80 s), so that only a point that hangs
+#: reaches it. Verify adds ``TIMEOUT_PER_SAMPLE_S`` per Monte Carlo sample (~0.1 s each on one core)
+#: and scales with ``verify.time_scale`` above 1.
+DEFAULT_TIMEOUT_S = {"identify": 600.0, "design": 1800.0, "verify": 3600.0}
+TIMEOUT_PER_SAMPLE_S = 1.0
 #: Largest number of points a sweep file may ask for (a typo guard: 10 axes x 10 values is 1e10).
 MAX_POINTS = 100_000
 
@@ -65,6 +72,7 @@ class SweepSpec:
     verify: dict = field(default_factory=dict)
     plot: dict = field(default_factory=dict)
     name: str | None = None
+    timeout_s: float | None = None       # the file's time limit per point (None: by stage)
 
     @property
     def axis_paths(self) -> list[str]:
@@ -250,6 +258,23 @@ def _parse_design(d: Any, src: str) -> dict:
     return dict(d)
 
 
+def default_timeout_s(stage: str, verify: dict | None = None) -> float:
+    """The default wall-time limit of one point, s (:data:`DEFAULT_TIMEOUT_S`)."""
+    t = DEFAULT_TIMEOUT_S[stage]
+    if stage == "verify":
+        v = verify or {}
+        t = (t + TIMEOUT_PER_SAMPLE_S * int(v.get("monte_carlo", 0))) * max(1.0, float(v.get("time_scale", 1.0)))
+    return float(t)
+
+
+def effective_timeout_s(spec: "SweepSpec", override: float | None = None) -> float:
+    """The limit a sweep runs with: ``override`` (``--timeout``), else the file's, else the default."""
+    if override is not None:
+        from .time_limit import validate_timeout
+        return validate_timeout(override, "--timeout")
+    return spec.timeout_s if spec.timeout_s is not None else default_timeout_s(spec.stage, spec.verify)
+
+
 def _parse_plot(p: Any, paths: list[str], src: str) -> dict:
     if p is None:
         return {}
@@ -326,9 +351,13 @@ def sweep_from_dict(data: Any, source: str = "<sweep>", sweep_path: Path | None 
     design = _parse_design(data.get("design"), src)
     verify = _parse_verify(data.get("verify"), src)
     plot = _parse_plot(data.get("plot"), [a.path for a in axes], src)
+    timeout_s = None
+    if "timeout_s" in data:
+        from .time_limit import validate_timeout
+        timeout_s = validate_timeout(data.get("timeout_s"), "timeout_s", src)
     return SweepSpec(source=src, robot_path=robot_path, robot_dict=base, stage=stage, axes=axes,
                      sampling=sampling, modes=modes, design=design,
-                     verify=verify if stage == "verify" else {}, plot=plot, name=name)
+                     verify=verify if stage == "verify" else {}, plot=plot, name=name, timeout_s=timeout_s)
 
 
 def load_sweep(path) -> SweepSpec:
