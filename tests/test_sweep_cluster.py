@@ -90,9 +90,9 @@ def _sweep_file(tmp_path, paper_recipe) -> Path:
     return p
 
 
-def _fltune(*args, **kw) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "fltune.cli.main", *args], env=_env(), stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True, **kw)
+def _fltune(*args, env=None, **kw) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "fltune.cli.main", *args], env={**_env(), **(env or {})},
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True, **kw)
 
 
 def _serial(tmp_path, sweep) -> str:
@@ -140,6 +140,31 @@ def test_workers_killed_mid_sweep_the_sweep_completes(cluster, tmp_path, paper_r
     assert (tmp_path / "dist.csv").read_text() == _serial(tmp_path, sweep)
     client.wait_for_workers(2, timeout=60)
     assert set(client.run(os.getpid).values()).isdisjoint(pids)   # new worker processes did the rest
+
+
+def test_hung_point_on_the_scheduler_is_failed_and_its_worker_restarted(cluster, tmp_path, paper_recipe):
+    """A point that hangs holding the GIL (test-only hook, carried by the task, so the workers need no
+    setting): a ``failed`` row naming the limit, every other row equal to the serial run, exit 1; the
+    worker that ran it is restarted by its nanny, so the cluster is back to 2 workers."""
+    addr, client = cluster
+    client.wait_for_workers(2, timeout=60)
+    sweep = _sweep_file(tmp_path, paper_recipe)
+    before = set(client.run(os.getpid).values())
+    p = _fltune("sweep", str(sweep), "-o", str(tmp_path / "dist.csv"), "--scheduler", addr, "--no-plot",
+                "--timeout", "20", env={"FLTUNE_TEST_SWEEP_FAULT": "3:hang-gil"})
+    try:
+        out, err = p.communicate(timeout=240)
+    finally:
+        _kill_group(p)
+    assert p.returncode == 1, err
+    rows = (tmp_path / "dist.csv").read_text().splitlines()
+    serial = _serial(tmp_path, sweep).splitlines()
+    assert len(rows) == len(serial) == N_POINTS + 1
+    assert [r for k, r in enumerate(rows) if k != 4] == [r for k, r in enumerate(serial) if k != 4]
+    assert ",failed,timed out after 20 s" in rows[4]
+    client.wait_for_workers(2, timeout=90)
+    after = set(client.run(os.getpid).values())
+    assert len(after) == 2 and len(after & before) == 1   # the hung worker was replaced, the other kept
 
 
 def test_verify_monte_carlo_on_the_scheduler_equals_serial(cluster, paper_recipe):

@@ -226,11 +226,11 @@ def run_with_time_limit(client, fn: Callable, items: list, timeout: float, *,
                 stats["timed_out"].append(i)
                 restart(sorted(ran_on.get(i, ())))
                 deliver(i, on_timeout(items[i], timeout))
+        restart.join()                      # capacity back before the caller closes the cluster
     finally:
-        if pending:
-            client.cancel(list(pending))
-        restart.join()
+        if pending:                         # an error or an interrupt: abandon the rest (no waiting
+            client.cancel(list(pending))    # for restarts: the caller closes the cluster anyway)
         try:
             client.unsubscribe_topic(topic)
-        except (ValueError, Exception):     # noqa: BLE001 - closing anyway
+        except Exception:                   # noqa: BLE001 - closing anyway
             pass
