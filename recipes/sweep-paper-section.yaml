@@ -16,6 +16,10 @@ axes:                              # grid: the product of the axes (last one var
                                    # reports as checks.velocity_limit_for_joint_bound_rad_s (2.56 on the bench)
 
 modes: 3                           # flexible modes per point's model (fltune identify --modes)
+timeout_s: 1800                    # s, wall-time limit per point (--timeout wins); [assumption] a point of
+                                   # this sweep took ~80 s on a shared 2-core machine (docs/sweep.md: 12
+                                   # points in 7 min 53 s on 2 workers): 1800 s is >20x that, so only a
+                                   # hung point reaches it (it becomes a failed row; --resume reruns it)
 
 verify:                            # fltune verify options for every point
   monte_carlo: 16                  # Monte Carlo samples in the robustness scenario (tune's default)
