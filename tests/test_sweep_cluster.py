@@ -198,3 +198,46 @@ def test_bad_scheduler_is_exit_2_before_any_work(tmp_path, paper_recipe):
         assert p.returncode == 2, err
         assert "--scheduler" in err and "Traceback" not in err
     assert not (tmp_path / "s-results.csv").exists()
+
+
+def test_verify_monte_carlo_worker_killed_mid_batch_equals_serial(cluster, paper_recipe):
+    """Monte Carlo batches on a scheduler: a worker killed while it runs a batch is replaced by its
+    nanny and the batch reruns (the scheduler's retry); the verify result equals the serial one."""
+    import threading
+
+    from fltune.stages.design import design_parameters
+    from fltune.model import build_model
+    from fltune.robot import load_robot
+    from fltune.scale.engine import use_scheduler
+    from fltune.stages.verify import run_verify
+    addr, client = cluster
+    client.wait_for_workers(2, timeout=90)
+    params = design_parameters(build_model(load_robot(paper_recipe)), circle=False, payload_points=2,
+                               sweep_points=100)
+    kw = dict(scenarios=["robustness"], monte_carlo=8, seed=7, time_scale=0.3, linear=False)
+    serial = run_verify(params, **kw).to_dict()
+    pids = client.run(os.getpid)
+    out: dict = {}
+
+    def dist():
+        try:
+            with use_scheduler(addr):
+                out["result"] = run_verify(params, **kw).to_dict()
+        except BaseException as exc:   # noqa: BLE001 - reported by the assertion below
+            out["error"] = exc
+    t = threading.Thread(target=dist, daemon=True)
+    t.start()
+    deadline = time.monotonic() + 120
+    busy = []
+    while not busy:
+        assert t.is_alive(), out
+        assert time.monotonic() < deadline, "no batch started on the cluster"
+        busy = [w for w, keys in client.processing().items() if any(str(k).startswith("_run_batch") for k in keys)]
+        time.sleep(0.05)
+    os.kill(pids[busy[0]], signal.SIGKILL)          # a worker dies with a batch on it
+    t.join(timeout=240)
+    assert not t.is_alive(), "verify did not finish after the worker was killed"
+    assert "error" not in out, out.get("error")
+    assert json.dumps(serial, sort_keys=True) == json.dumps(out["result"], sort_keys=True)
+    client.wait_for_workers(2, timeout=90)
+    assert pids[busy[0]] not in client.run(os.getpid).values()
