@@ -23,7 +23,8 @@ the client:
    (dask-jobqueue, Kubernetes) has to replace it.
 
 The clock starts when the item starts, not when it is submitted: an item queued behind others is not
-charged for the wait.
+charged for the wait. Events stay in the scheduler's log of the run's own topic, bounded by
+``distributed.admin.low-level-log-length`` (1000 events: the last ~500 items' rows).
 """
 
 from __future__ import annotations
