@@ -90,9 +90,9 @@ def _sweep_file(tmp_path, paper_recipe) -> Path:
     return p
 
 
-def _fltune(*args, **kw) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "fltune.cli.main", *args], env=_env(), stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True, **kw)
+def _fltune(*args, env=None, **kw) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "fltune.cli.main", *args], env={**_env(), **(env or {})},
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True, **kw)
 
 
 def _serial(tmp_path, sweep) -> str:
@@ -142,6 +142,31 @@ def test_workers_killed_mid_sweep_the_sweep_completes(cluster, tmp_path, paper_r
     assert set(client.run(os.getpid).values()).isdisjoint(pids)   # new worker processes did the rest
 
 
+def test_hung_point_on_the_scheduler_is_failed_and_its_worker_restarted(cluster, tmp_path, paper_recipe):
+    """A point that hangs holding the GIL (test-only hook, carried by the task, so the workers need no
+    setting): a ``failed`` row naming the limit, every other row equal to the serial run, exit 1; the
+    worker that ran it is restarted by its nanny, so the cluster is back to 2 workers."""
+    addr, client = cluster
+    client.wait_for_workers(2, timeout=60)
+    sweep = _sweep_file(tmp_path, paper_recipe)
+    before = set(client.run(os.getpid).values())
+    p = _fltune("sweep", str(sweep), "-o", str(tmp_path / "dist.csv"), "--scheduler", addr, "--no-plot",
+                "--timeout", "20", env={"FLTUNE_TEST_SWEEP_FAULT": "3:hang-gil"})
+    try:
+        out, err = p.communicate(timeout=240)
+    finally:
+        _kill_group(p)
+    assert p.returncode == 1, err
+    rows = (tmp_path / "dist.csv").read_text().splitlines()
+    serial = _serial(tmp_path, sweep).splitlines()
+    assert len(rows) == len(serial) == N_POINTS + 1
+    assert [r for k, r in enumerate(rows) if k != 4] == [r for k, r in enumerate(serial) if k != 4]
+    assert ",failed,timed out after 20 s" in rows[4]
+    client.wait_for_workers(2, timeout=90)
+    after = set(client.run(os.getpid).values())
+    assert len(after) == 2 and len(after & before) == 1   # the hung worker was replaced, the other kept
+
+
 def test_verify_monte_carlo_on_the_scheduler_equals_serial(cluster, paper_recipe):
     """``fltune verify --scheduler ADDRESS`` is ``use_scheduler(ADDRESS)`` around run_verify."""
     from fltune.stages.design import design_parameters
@@ -173,3 +198,46 @@ def test_bad_scheduler_is_exit_2_before_any_work(tmp_path, paper_recipe):
         assert p.returncode == 2, err
         assert "--scheduler" in err and "Traceback" not in err
     assert not (tmp_path / "s-results.csv").exists()
+
+
+def test_verify_monte_carlo_worker_killed_mid_batch_equals_serial(cluster, paper_recipe):
+    """Monte Carlo batches on a scheduler: a worker killed while it runs a batch is replaced by its
+    nanny and the batch reruns (the scheduler's retry); the verify result equals the serial one."""
+    import threading
+
+    from fltune.stages.design import design_parameters
+    from fltune.model import build_model
+    from fltune.robot import load_robot
+    from fltune.scale.engine import use_scheduler
+    from fltune.stages.verify import run_verify
+    addr, client = cluster
+    client.wait_for_workers(2, timeout=90)
+    params = design_parameters(build_model(load_robot(paper_recipe)), circle=False, payload_points=2,
+                               sweep_points=100)
+    kw = dict(scenarios=["robustness"], monte_carlo=8, seed=7, time_scale=0.3, linear=False)
+    serial = run_verify(params, **kw).to_dict()
+    pids = client.run(os.getpid)
+    out: dict = {}
+
+    def dist():
+        try:
+            with use_scheduler(addr):
+                out["result"] = run_verify(params, **kw).to_dict()
+        except BaseException as exc:   # noqa: BLE001 - reported by the assertion below
+            out["error"] = exc
+    t = threading.Thread(target=dist, daemon=True)
+    t.start()
+    deadline = time.monotonic() + 120
+    busy = []
+    while not busy:
+        assert t.is_alive(), out
+        assert time.monotonic() < deadline, "no batch started on the cluster"
+        busy = [w for w, keys in client.processing().items() if any(str(k).startswith("_run_batch") for k in keys)]
+        time.sleep(0.05)
+    os.kill(pids[busy[0]], signal.SIGKILL)          # a worker dies with a batch on it
+    t.join(timeout=240)
+    assert not t.is_alive(), "verify did not finish after the worker was killed"
+    assert "error" not in out, out.get("error")
+    assert json.dumps(serial, sort_keys=True) == json.dumps(out["result"], sort_keys=True)
+    client.wait_for_workers(2, timeout=90)
+    assert pids[busy[0]] not in client.run(os.getpid).values()
