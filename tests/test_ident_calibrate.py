@@ -77,6 +77,11 @@ def test_first_frequency_equals_measurement_and_others_scale_by_sqrt_ei(base, ca
         assert m.geometry_frequency_hz == pytest.approx(g.frequency_hz, rel=1e-12)
     for g, m in zip(geo.hub_modes, new.hub_modes):       # pinned-hub set too
         assert m.frequency_hz / g.frequency_hz == pytest.approx(math.sqrt(ratio), rel=1e-9)
+    print(f"calibration: rebuilt f1 vs measured {abs(new.basis[0].frequency_hz / f_meas - 1):.2g}; "
+          f"other modes vs sqrt(EI ratio) scaling "
+          f"{max(abs(m.frequency_hz / g.frequency_hz / math.sqrt(ratio) - 1) for g, m in zip(geo.basis, new.basis)):.2g}; "
+          f"tip deflection x ratio vs original "
+          f"{abs(new.gravity.tip_deflection_m * ratio / geo.gravity.tip_deflection_m - 1):.2g} (relative; limit 1e-9)")
     # statics ~ 1/EI
     assert new.gravity.tip_deflection_m * ratio == pytest.approx(geo.gravity.tip_deflection_m,
                                                                  rel=1e-9)

@@ -105,6 +105,7 @@ def _strain_fit(geometry, log):
 def test_identification_is_the_same_on_every_strain_format(geometry, ring_ref):
     ref = _strain_fit(geometry, ring_ref)
     assert ref[0][0] == pytest.approx(6.5, rel=0.1)          # the paper arm's first mode
+    worst_f = worst_z = 0.0
     for p in STRAIN_FORMATS:
         name, columns = p.values if hasattr(p, "values") else p
         if name.endswith("v73.mat") and not HAS_H5PY:
@@ -112,8 +113,11 @@ def test_identification_is_the_same_on_every_strain_format(geometry, ring_ref):
         got = _strain_fit(geometry, read_strain_log(LOGS / name, columns=columns))
         assert len(got) == len(ref), name
         for (f, z), (f0, z0) in zip(got, ref):
+            worst_f, worst_z = max(worst_f, abs(f / f0 - 1)), max(worst_z, abs(z / z0 - 1))
             assert f == pytest.approx(f0, rel=1e-7), name
             assert z == pytest.approx(z0, rel=1e-5), name
+    print(f"strain formats vs plain CSV: fitted frequencies agree to {worst_f:.2g} relative "
+          f"(limit 1e-7), damping to {worst_z:.2g} (limit 1e-5)")
 
 
 def test_identification_is_the_same_on_every_motor_format(geometry, motor_ref):
@@ -125,10 +129,13 @@ def test_identification_is_the_same_on_every_motor_format(geometry, motor_ref):
         return f.inertia_kg_m2, f.viscous_nm_s_rad, f.coulomb_nm
 
     ref = fit(motor_ref)
+    worst = 0.0
     for name, columns in MOTOR_FORMATS:
         got = fit(read_motor_log(LOGS / name, columns=columns))
         for a, b in zip(got, ref):
+            worst = max(worst, abs(a / b - 1))
             assert a == pytest.approx(b, rel=1e-6, abs=1e-9), name
+    print(f"motor formats vs plain CSV: J, b, Fc agree to {worst:.2g} relative (limit 1e-6)")
 
 
 def test_cli_identify_on_the_twincat_export_with_column_options(tmp_path):

@@ -46,8 +46,8 @@ def test_matrix_pencil_noise_free_poles_exact():
 def test_seeded_batch_20db_offset_drift_accuracy_and_coverage():
     """20 seeds at 20 dB with offset and drift: f1 within 0.5 %, zeta1 within 10 % every time;
     the 95 % intervals contain the truth in at least 16 of 20 runs (f1, zeta1 and f2)."""
-    hits_f = hits_z = hits_f2 = 0
-    worst_f = worst_z = 0.0
+    hits_f = hits_z = hits_f2 = hits_z2 = 0
+    worst_f = worst_z = worst_f2 = worst_z2 = 0.0
     for seed in range(20):
         t, y, _, _ = _log(seed)
         fit = fit_modes(t, y)
@@ -60,10 +60,19 @@ def test_seeded_batch_20db_offset_drift_accuracy_and_coverage():
         m2 = fit.modes[1]
         assert m2.frequency_hz == pytest.approx(F2, rel=5e-3)
         hits_f2 += m2.frequency_ci_hz[0] <= F2 <= m2.frequency_ci_hz[1]
+        hits_z2 += m2.damping_ci[0] <= Z2 <= m2.damping_ci[1]          # printed, not asserted
+        worst_f2 = max(worst_f2, abs(m2.frequency_hz / F2 - 1))
+        worst_z2 = max(worst_z2, abs(m2.damping_ratio / Z2 - 1))
         # fit quality: the reported SNR is the generated one (same definition) within 1 dB
         assert fit.snr_db == pytest.approx(20.0, abs=1.0)
         assert fit.offset == pytest.approx(2.0e-4 + 1.5e-5 * fit.t_start_s, abs=2e-6)
         assert fit.drift_per_s == pytest.approx(1.5e-5, abs=2e-6)
+    print(f"ringdown 20 seeds 20 dB: max f1 error {worst_f:.2g} (limit 0.005)")
+    print(f"ringdown 20 seeds 20 dB: max zeta1 error {100 * worst_z:.2g} % (limit 10 %)")
+    print(f"ringdown 20 seeds 20 dB: mode 2 max f2 error {worst_f2:.2g} (limit 0.005), "
+          f"max zeta2 error {100 * worst_z2:.2g} % (not asserted)")
+    print(f"ringdown 20 seeds 20 dB: 95 % intervals containing the truth: f1 {hits_f}/20, "
+          f"zeta1 {hits_z}/20, f2 {hits_f2}/20, zeta2 {hits_z2}/20 (limit >= 16/20; zeta2 not asserted)")
     assert worst_f < 0.005
     assert worst_z < 0.10
     assert hits_f >= 16 and hits_z >= 16 and hits_f2 >= 16, (hits_f, hits_z, hits_f2)
@@ -86,6 +95,8 @@ def test_few_hundred_samples():
         m = fit_modes(t, y).modes[0]
         errs_f.append(abs(m.frequency_hz / F1 - 1))
         errs_z.append(abs(m.damping_ratio / 0.02 - 1))
+    print(f"ringdown 400 samples at 200 Hz, 5 seeds: max f1 error {max(errs_f):.2g} (limit 0.005), "
+          f"max zeta1 error {100 * max(errs_z):.2g} % (limit 10 %)")
     assert max(errs_f) < 0.005 and max(errs_z) < 0.10, (errs_f, errs_z)
 
 
@@ -124,6 +135,7 @@ def test_ambient_excitation_joint_held():
     from fltune.ident.synthetic import ambient_response
     fs = 200.0
     t = np.arange(int(120 * fs)) / fs
+    errs_f, errs_z, hits_z = [], [], 0
     for seed in (0, 1):
         y = ambient_response(t, [(F1, Z1, 1.0), (F2, Z2, 8.0)], seed=seed)
         y = y / np.std(y) * 1e-5
@@ -131,8 +143,16 @@ def test_ambient_excitation_joint_held():
         fit = fit_modes(t, y, excitation="ambient")
         assert fit.excitation == "ambient" and fit.segments >= 6
         m1, m2 = fit.modes[0], fit.modes[1]
+        errs_f.append(m1.frequency_hz / F1 - 1)
+        errs_z.append(m1.damping_ratio / Z1 - 1)
+        hits_z += m1.damping_ci[0] <= Z1 <= m1.damping_ci[1]               # printed, not asserted
+        print(f"ambient 120 s at 200 Hz, 20 dB, seed {seed}: f1 error {100 * errs_f[-1]:+.2g} % "
+              f"(limit 0.5 %), zeta1 error {100 * errs_z[-1]:+.2g} % (limit -50 % .. +100 %)")
         assert m1.frequency_hz == pytest.approx(F1, rel=5e-3)
         assert m2.frequency_hz == pytest.approx(F2, rel=5e-3)
         assert 0.5 * Z1 < m1.damping_ratio < 2.0 * Z1
         lo, hi = m1.frequency_ci_hz
         assert lo < m1.frequency_hz < hi and math.isfinite(hi - lo)
+    print(f"ambient 120 s at 200 Hz, 20 dB, 2 seeds: max |f1 error| {100 * max(map(abs, errs_f)):.2g} %, "
+          f"max |zeta1 error| {100 * max(map(abs, errs_z)):.2g} %, "
+          f"95 % intervals containing zeta1 {hits_z}/2 (not asserted)")

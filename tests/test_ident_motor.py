@@ -47,6 +47,9 @@ def test_noise_free_recovery_is_exact_to_1e_3():
     th, w, applied = rigid_joint_log(t, u, inertia=J, viscous=B, coulomb=FC,
                                      feedback=lambda a, b: -0.17 * a - 0.19 * b)
     fit = fit_motor(t, th, applied)
+    print(f"motor noise-free: max relative error of J, b, Fc "
+          f"{max(abs(fit.inertia_kg_m2 / J - 1), abs(fit.viscous_nm_s_rad / B - 1), abs(fit.coulomb_nm / FC - 1)):.2g}"
+          f" (limit 1e-3)")
     assert fit.inertia_kg_m2 == pytest.approx(J, rel=1e-3)
     assert fit.viscous_nm_s_rad == pytest.approx(B, rel=1e-3)
     assert fit.coulomb_nm == pytest.approx(FC, rel=1e-3)
@@ -56,6 +59,13 @@ def test_noise_free_recovery_is_exact_to_1e_3():
 def test_friction_and_inertia_within_5_percent_with_gravity(seed):
     t, ang, tau = _log(seed, gravity=C)
     fit = fit_motor(t, ang, tau, gravity_term=True)
+    inside = sum(lo <= x <= hi for x, (lo, hi) in (
+        (J, fit.ci["inertia_kg_m2"]), (B, fit.ci["viscous_friction_nm_s_rad"]),
+        (FC, fit.ci["coulomb_friction_nm"]), (C, fit.ci["gravity_torque_nm"])))
+    print(f"motor 30 dB gravity seed {seed}: error J {100 * (fit.inertia_kg_m2 / J - 1):+.2g} %, "
+          f"b {100 * (fit.viscous_nm_s_rad / B - 1):+.2g} %, Fc {100 * (fit.coulomb_nm / FC - 1):+.2g} %, "
+          f"c {100 * (fit.gravity_torque_nm / C - 1):+.2g} % (limit 5 %); "
+          f"intervals containing the truth {inside}/4 (J and Fc asserted)")
     assert fit.inertia_kg_m2 == pytest.approx(J, rel=0.05)
     assert fit.viscous_nm_s_rad == pytest.approx(B, rel=0.05)
     assert fit.coulomb_nm == pytest.approx(FC, rel=0.05)
@@ -71,6 +81,8 @@ def test_friction_and_inertia_within_5_percent_with_gravity(seed):
 def test_bare_joint_20db_torque_noise():
     t, ang, tau = _log(5, snr_db=20.0)
     fit = fit_motor(t, ang, tau)
+    print(f"motor 20 dB bare joint seed 5: error J {100 * (fit.inertia_kg_m2 / J - 1):+.2g} %, "
+          f"b {100 * (fit.viscous_nm_s_rad / B - 1):+.2g} %, Fc {100 * (fit.coulomb_nm / FC - 1):+.2g} % (limit 5 %)")
     for got, want in ((fit.inertia_kg_m2, J), (fit.viscous_nm_s_rad, B), (fit.coulomb_nm, FC)):
         assert got == pytest.approx(want, rel=0.05)
     assert fit.n_used < fit.n_samples          # near-zero-speed samples were dropped

@@ -36,6 +36,8 @@ def test_simulator_tap_equals_closed_form(model):
     sim = log.columns["strain"] - log.truth["static_strain"]
     closed = damped_modes(t, strain_ringdown_from_model(model, excitation="tap", amplitude=1e-4),
                           t_event=log.truth["t_event_s"])
+    print(f"simulator tap vs closed-form modal sum: max difference "
+          f"{100 * np.max(np.abs(sim - closed)) / np.max(np.abs(closed)):.2g} % of the peak (limit 1 %)")
     assert np.max(np.abs(sim - closed)) < 0.01 * np.max(np.abs(closed))
 
 
@@ -53,6 +55,11 @@ def test_motor_fit_on_simulator_log_with_flexible_link(model):
     log = make_motor_log_sim(model, duration_s=6.0, snr_db=30.0, seed=1)
     c, tr = log.columns, log.truth
     fit = fit_motor(c["time"], c["angle"], c["torque"], gravity_term=True)
+    print("motor fit on the simulator's log: error " + ", ".join(
+        f"{k} {100 * (got / tr[key] - 1):+.2g} %" for k, got, key in (
+            ("J", fit.inertia_kg_m2, "inertia_kg_m2"), ("b", fit.viscous_nm_s_rad, "viscous_nm_s_rad"),
+            ("Fc", fit.coulomb_nm, "coulomb_nm"), ("c", fit.gravity_torque_nm, "gravity_torque_nm")))
+        + " (limit 5 %)")
     assert fit.inertia_kg_m2 == pytest.approx(tr["inertia_kg_m2"], rel=0.05)
     assert fit.viscous_nm_s_rad == pytest.approx(tr["viscous_nm_s_rad"], rel=0.05)
     assert fit.coulomb_nm == pytest.approx(tr["coulomb_nm"], rel=0.05)
