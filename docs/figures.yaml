@@ -305,6 +305,44 @@ figures:
 - {page: docs/identification.md, kind: computed, node: *C, text: "(0.10868 kg m^2, 0.04918 N m s/rad, 0.10063 N m)", number: "0.10868", value: 'motor_fit[0]'}
 - {page: docs/identification.md, kind: computed, node: *C, text: "(0.10868 kg m^2, 0.04918 N m s/rad, 0.10063 N m)", number: "0.04918", value: 'motor_fit[1]'}
 - {page: docs/identification.md, kind: computed, node: *C, text: "(0.10868 kg m^2, 0.04918 N m s/rad, 0.10063 N m)", number: "0.10063", value: 'motor_fit[2]'}
+- {page: docs/identification.md, kind: computed, node: *C, text: "mode 6.6 Hz), with enough torque", value: 'model["clamped_modes"][0]["frequency_hz"]'}
+- {page: docs/identification.md, kind: computed, node: *C, text: "failed: 0.02677 (must be >= 0.9)", number: "0.02677", value: 'motor_fit_flipped_r2'}
+- {page: docs/identification.md, kind: computed, node: *C, text: "a flipped torque sign (R^2 ~ 0.03)", number: "0.03", value: 'motor_fit_flipped_r2'}
+# the Accuracy table and the sentences on measured accuracy: statistics over seeds that the tests print
+- {page: docs/identification.md, kind: measured, node: tests/test_ident_log_formats.py::test_strain_formats_read_the_same_arrays_as_the_plain_csv,
+   text: "each one reads into the same arrays (to at most", label: "arrays vs plain CSV"}
+- {page: docs/identification.md, kind: measured, node: tests/test_ident_log_formats.py::test_identification_is_the_same_on_every_strain_format,
+   text: "relative in damping on every strain format", label: "strain formats vs plain CSV"}
+- {page: docs/identification.md, kind: measured, node: tests/test_ident_log_formats.py::test_identification_is_the_same_on_every_motor_format,
+   text: "motor formats (the test allows", label: "motor formats vs plain CSV"}
+- {page: docs/identification.md, kind: measured, node: tests/test_ident_modal.py::test_ambient_excitation_joint_held,
+   text: "Measured on 120 s at 200 Hz, 20 dB, 2 seeds (a small sample): f1 within", label: "ambient 120 s at 200 Hz, 20 dB, 2 seeds"}
+- {page: docs/identification.md, kind: measured, node: tests/test_ident_strain_check.py::test_simulated_motor_log_gives_slope_one,
+   text: "flexible link (nonlinear, eq. 3; 8 s motor log, seed 3) the slope is", label: "strain gauge check on the simulator's motor log"}
+- {page: docs/identification.md, kind: measured, node: tests/test_ident_modal.py::test_seeded_batch_20db_offset_drift_accuracy_and_coverage,
+   text: "| ring-down, 20 seeds, 20 dB, offset 2e-4 + drift 1.5e-5/s, 4 s at 1 kHz: f1 error |", label: "max f1 error"}
+- {page: docs/identification.md, kind: measured, node: tests/test_ident_modal.py::test_seeded_batch_20db_offset_drift_accuracy_and_coverage,
+   text: "| same: zeta1 error |", label: "max zeta1 error"}
+- {page: docs/identification.md, kind: measured, node: tests/test_ident_modal.py::test_seeded_batch_20db_offset_drift_accuracy_and_coverage,
+   text: "| same: zeta1 error |", label: "mode 2 max f2 error"}
+- {page: docs/identification.md, kind: measured, node: tests/test_ident_modal.py::test_seeded_batch_20db_offset_drift_accuracy_and_coverage,
+   text: "| 95 % intervals containing the truth |", label: "95 % intervals containing the truth"}
+- {page: docs/identification.md, kind: measured, node: tests/test_ident_modal.py::test_few_hundred_samples,
+   text: "| 400 samples at 200 Hz (2 s), 20 dB, 5 seeds |", label: "ringdown 400 samples at 200 Hz, 5 seeds"}
+- {page: docs/identification.md, kind: measured, node: tests/test_ident_motor.py::test_friction_and_inertia_within_5_percent_with_gravity,
+   text: "| motor, paper joint, encoder 2.1e-5 rad, 6 s, torque noise 30 dB, gravity (seeds 0 and 1) |", label: "motor 30 dB gravity seed"}
+- {page: docs/identification.md, kind: measured, node: tests/test_ident_motor.py::test_bare_joint_20db_torque_noise,
+   text: "| bare joint (no gravity), 6 s, 20 dB torque noise (seed 5) |", label: "motor 20 dB bare joint seed 5"}
+- {page: docs/identification.md, kind: measured, node: tests/test_ident_motor.py::test_noise_free_recovery_is_exact_to_1e_3,
+   text: "| noise-free motor log |", label: "motor noise-free: max relative error"}
+- {page: docs/identification.md, kind: measured, node: tests/test_ident_sim_crosscheck.py::test_motor_fit_on_simulator_log_with_flexible_link,
+   text: "| nonlinear simulator (fltune.sim, flexible link, gravity, encoder), 6 s, 30 dB |", label: "motor fit on the simulator's log"}
+- {page: docs/identification.md, kind: measured, node: tests/test_ident_sim_crosscheck.py::test_simulator_tap_equals_closed_form,
+   text: "| simulator tap (joint locked) vs closed-form modal sum |", label: "simulator tap vs closed-form modal sum"}
+- {page: docs/identification.md, kind: measured, node: tests/test_ident_modal.py::test_ambient_excitation_joint_held,
+   text: "| ambient, 120 s at 200 Hz, 20 dB (2 seeds) |", label: "ambient 120 s at 200 Hz, 20 dB, 2 seeds"}
+- {page: docs/identification.md, kind: measured, node: tests/test_ident_calibrate.py::test_first_frequency_equals_measurement_and_others_scale_by_sqrt_ei,
+   text: "| calibration |", label: "calibration: rebuilt f1 vs measured"}
 # Numbers with units that are not results. Each class says why; texts are matched against the figure
 # as the scanner reads it (number and unit), on the pages named; sections exempt a whole section.
 exempt:
@@ -362,11 +400,33 @@ exempt:
   pages: [docs/design.md, docs/firmware-integration.md]
   texts: ["0.1 %", "1.2 V", "20 instructions", "1e-3 N m"]
   sections: ["Cortex-M4F estimate"]
+- class: rule
+  reason: >-
+    identification's method constants, check thresholds and option defaults, stated where the method
+    is described (fltune/ident/*.py: a tolerance on the time step, a clipping run, an SNR gate, a
+    window ratio, a matching radius, a filter quantile, the excitation band, the locked-joint inertia)
+  pages: [docs/identification.md]
+  texts: ["1 %", "3 %", "8 %", "10 dB", "1.5 x", "20 %", "2500 samples", "95 %", "15 %", "25 %",
+          "5e-3 m/m", "99 %", "0.3-4 Hz", "5-10 s", "1-99 %", "10 %", "0.2 Hz", "1e7 kg m^2", "100x"]
+- class: bound
+  reason: >-
+    the log reader's and fltune simulate's plausibility bounds (fltune/ident/logs.py, LOG_RATE_RANGE_HZ,
+    the option checks) and the inputs they are shown refusing (a 1 kHz log read as 1 Hz, steps of
+    1e-300 s): refused outside them, not computed
+  pages: [docs/identification.md]
+  texts: ["10 Hz", "1 MHz", "1 Hz", "1e6 samples", "1e3 rad", "1e6 N m", "1e4 A", "1e-300 s", "1e300 s"]
+- class: definition
+  reason: units (microstrain, TwinCAT's timestamp tick), not figures
+  pages: [docs/identification.md]
+  texts: ["1e-6 m/m", "100 ns"]
+- class: input
+  reason: the duration of the example ring-down log (recipes/logs, `fltune simulate --duration 4`)
+  pages: [docs/identification.md]
+  texts: ["4 s"]
 
 # Pages whose figures are not audited yet: the scan reports their count and skips them (entries listed
 # for them above are still checked).
 unaudited:
 - {page: docs/verify.md, reason: "verify results of the paper recipe (about 250 figures): register them as simulated entries; this page's rows were being updated by other helpers in session 3"}
-- {page: docs/identification.md, reason: "the fitted modes and motor parameters are registered; the Accuracy table and the ambient-excitation figures come from tests/test_ident_*.py, which assert limits but print nothing yet; the rest are rules and limits to exempt"}
 - {page: docs/simulator.md, reason: "its speed and accuracy rows were being re-measured by another helper in session 3"}
 - {page: docs/sweep.md, reason: "its rows were being re-measured by another helper in session 3"}

@@ -234,6 +234,17 @@ def motor_fit():
 
 
 @_provider
+def motor_fit_flipped_r2():
+    """R^2 of the motor fit of ``recipes/logs/paper-al-beam-motor.csv`` with its torque sign flipped
+    (the ``motor.r_squared`` gate's example in docs/identification.md)."""
+    from fltune.ident.logs import read_motor_log
+    from fltune.ident.motor_fit import fit_motor
+    log = read_motor_log(REPO / "recipes" / "logs" / "paper-al-beam-motor.csv")
+    return fit_motor(log.t, log.angle, -log.torque,
+                     gravity_term=_recipe("paper-al-beam").gravity_m_s2 != 0.0).r_squared
+
+
+@_provider
 def paper():
     """``fltune design recipes/paper-al-beam.yaml`` (defaults): the parameter set."""
     from fltune.stages.design import design

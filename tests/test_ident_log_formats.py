@@ -72,6 +72,8 @@ def test_strain_formats_read_the_same_arrays_as_the_plain_csv(name, columns, rin
     # after the ms/ue conversions)
     np.testing.assert_allclose(log.t, ring_ref.t, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(log.strain, ring_ref.strain, rtol=1e-12, atol=1e-20)
+    print(f"{name}: arrays vs plain CSV: max difference relative to the largest value "
+          f"{max(_rel(log.t, ring_ref.t), _rel(log.strain, ring_ref.strain)):.2g} (limit 1e-12)")
     assert log.sample_rate_hz == pytest.approx(1000.0, rel=1e-9)
 
 
@@ -82,6 +84,14 @@ def test_motor_formats_read_the_same_arrays_as_the_plain_csv(name, columns, moto
     np.testing.assert_allclose(log.t, motor_ref.t, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(log.angle, motor_ref.angle, rtol=1e-12, atol=1e-18)
     np.testing.assert_allclose(log.torque, motor_ref.torque, rtol=1e-12, atol=1e-18)
+    print(f"{name}: arrays vs plain CSV: max difference relative to the largest value "
+          f"{max(_rel(log.t, motor_ref.t), _rel(log.angle, motor_ref.angle), _rel(log.torque, motor_ref.torque)):.2g}"
+          f" (limit 1e-12)")
+
+
+def _rel(a, b) -> float:
+    """max |a - b| / max |b|: the difference of two readings of one column, for the printout."""
+    return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
 
 
 # ------------------------------------------------------------------ same identification

@@ -61,6 +61,7 @@ def test_harmonic_prediction_equals_modal_frequency_response(model):
 def test_simulated_motor_log_gives_slope_one(model, sim_log):
     c = sim_log.columns
     chk = check_strain_sign(model, c["time"], c["angle"], c["strain"])
+    print(f"strain gauge check on the simulator's motor log: slope {chk.slope:+.4g} (limit 1 +- 0.15)")
     assert chk.slope == pytest.approx(1.0, abs=0.15)
     assert not chk.reversed and chk.r_squared > 0.9
 
