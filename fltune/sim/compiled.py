@@ -56,12 +56,12 @@ static double fltune_compensate(double td, long long mode, double coef, long lon
 
 /* N samples: U (N x nU, row per sample), Y (N x nY). Returns 0, or 1 + the failing sample. */
 CASADI_SYMBOL_EXPORT long long fltune_run(long long N, long long nX, long long nU, long long nY,
-    const double* X0, const double* U, const double* P, double* Y, double* Xend,
+    const double* X0, const double* U, const double* P, const double* E, double* Y, double* Xend,
     long long dmode, double dcoef, long long nt, const double* txs, const double* tys) {
   casadi_int sz_arg = 0, sz_res = 0, sz_iw = 0, sz_w = 0;
   long long k, status = 0;
   fltune_sample_work(&sz_arg, &sz_res, &sz_iw, &sz_w);
-  if (sz_arg < 3) sz_arg = 3;
+  if (sz_arg < 4) sz_arg = 4;
   if (sz_res < 2) sz_res = 2;
   const casadi_real** arg = (const casadi_real**) malloc(sizeof(casadi_real*) * sz_arg);
   casadi_real** res = (casadi_real**) malloc(sizeof(casadi_real*) * sz_res);
@@ -76,7 +76,7 @@ CASADI_SYMBOL_EXPORT long long fltune_run(long long N, long long nX, long long n
     double* t;
     memcpy(u, U + k * nU, sizeof(double) * nU);
     u[0] = fltune_compensate(u[0], dmode, dcoef, nt, txs, tys);
-    arg[0] = x; arg[1] = u; arg[2] = P;
+    arg[0] = x; arg[1] = u; arg[2] = P; arg[3] = E;
     res[0] = xn; res[1] = Y + k * nY;
     if (fltune_sample(arg, res, iw, w, 0)) { status = 1 + k; break; }
     t = x; x = xn; xn = t;
@@ -107,22 +107,24 @@ class CompiledLoop:
         dp = ctypes.POINTER(ctypes.c_double)
         ll = ctypes.c_longlong
         f.restype = ll
-        f.argtypes = [ll, ll, ll, ll, dp, dp, dp, dp, dp, ll, ctypes.c_double, ll, dp, dp]
+        f.argtypes = [ll, ll, ll, ll, dp, dp, dp, dp, dp, dp, ll, ctypes.c_double, ll, dp, dp]
         self._f = f
 
-    def run(self, X0, U, P, deflection):
-        """Run the loop over the columns of ``U``; returns (Y (N x nY), final state, status)."""
+    def run(self, X0, U, P, E, deflection):
+        """Run the loop over the columns of ``U`` (``P`` without, ``E`` the environment vector);
+        returns (Y (N x nY), final state, status)."""
         N = U.shape[1]
         Uc = np.ascontiguousarray(U.T, dtype=float)
         Y = np.zeros((N, self.nY))
         Xend = np.zeros(self.nX)
         X0 = np.ascontiguousarray(X0, dtype=float)
         P = np.ascontiguousarray(P, dtype=float)
+        E = np.ascontiguousarray(E if len(E) else [0.0], dtype=float)
         mode, coef, xs, ys = deflection
         xs = np.ascontiguousarray(xs if len(xs) else [0.0], dtype=float)
         ys = np.ascontiguousarray(ys if len(ys) else [0.0], dtype=float)
         ptr = lambda a: a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))   # noqa: E731
-        status = self._f(N, self.nX, self.nU, self.nY, ptr(X0), ptr(Uc), ptr(P), ptr(Y), ptr(Xend),
+        status = self._f(N, self.nX, self.nU, self.nY, ptr(X0), ptr(Uc), ptr(P), ptr(E), ptr(Y), ptr(Xend),
                          int(mode), float(coef), int(xs.size), ptr(xs), ptr(ys))
         return Y, Xend, int(status)
 
@@ -149,14 +151,14 @@ def build_compiled_loop(prep, mirror) -> CompiledLoop | None:
     """The compiled loop for this structure (in-process and on-disk cache), or None (no compiler or
     compilation failed)."""
     key = (prep.pp.n, prep.n_obs, prep.n_push, prep.plant.sample_period_s, prep.substeps,
-           prep.substeps_free, prep.delay, mirror.structure)
+           prep.substeps_free, prep.delay, prep.integrator, prep.plant.split_pieces, mirror.structure)
     if prep.plant.effects.any:
         key = key + (prep.plant.effects,)
     loop = _LOOPS.get(key)
     if loop is not None:
         return loop
     import casadi as ca
-    fun = sample_function(prep, mirror)
+    fun = sample_function(prep, mirror, env_input=True)
     name = "fltune_cloop"
 
     def write(tmp):
@@ -180,28 +182,29 @@ def build_compiled_loop(prep, mirror) -> CompiledLoop | None:
 
 
 def simulate_compiled(model, controller, scenario, mirror, *, substeps=None,
-                      friction_velocity_rad_s=None) -> SimResult | None:
+                      friction_velocity_rad_s=None, integrator: str = "etd") -> SimResult | None:
     """Compiled loop of :func:`fltune.sim.simulate` (same inputs, same recorded quantities).
 
     Returns None when no loop can be compiled here (the dispatcher then runs the fast path). Falls
     back to the reference loop for a non-finite reference or result, like the fast path.
     """
     prep = prepare(model, controller, scenario, substeps=substeps,
-                   friction_velocity_rad_s=friction_velocity_rad_s)
+                   friction_velocity_rad_s=friction_velocity_rad_s, integrator=integrator)
     s = prep.sampled
     defl = _deflection_args(mirror)
     if defl is None:
         return None
     if not np.all(np.isfinite(s.theta_d)):
         return simulate_reference(model, controller, scenario, substeps=substeps,
-                                  friction_velocity_rad_s=friction_velocity_rad_s)
+                                  friction_velocity_rad_s=friction_velocity_rad_s, integrator=integrator)
     loop = build_compiled_loop(prep, mirror)
     if loop is None:
         return None
     U, P, X = loop_inputs(prep, controller, mirror, s.theta_d)     # raw reference: compensated in C
-    Y, _, status = loop.run(X, U, P, defl)
+    n_p, n_e = prep.pvec.size, prep.evec.size
+    Y, _, status = loop.run(X, U, np.concatenate([P[:n_p], P[n_p + n_e:]]), P[n_p:n_p + n_e], defl)
     res = unpack_outputs(Y, prep, mirror, "compiled") if status == 0 else None
     if res is None:
         return simulate_reference(model, controller, scenario, substeps=substeps,
-                                  friction_velocity_rad_s=friction_velocity_rad_s)
+                                  friction_velocity_rad_s=friction_velocity_rad_s, integrator=integrator)
     return res

@@ -46,13 +46,20 @@ import numpy as np
 
 __all__ = [
     "PlantParams", "plant_params", "PlantLayout", "build_plant", "Plant", "env_params",
-    "default_substeps", "modal_integrals", "DEFAULT_FRICTION_VELOCITY_RAD_S", "LOAD_CELL_STATES",
+    "default_substeps", "etd_substeps", "INTEGRATORS", "modal_integrals", "DEFAULT_FRICTION_VELOCITY_RAD_S", "LOAD_CELL_STATES",
 ]
 
 #: Extra plant states when obstacles exist (appended to ``x``): the load cell's low-pass output
 #: ``F_f`` (N) and its rate (N/s), the impulse ``J = int F dt`` (N s), and two per-period maxima
 #: evaluated at every RK4 sub-step (raw ``F`` and ``F_f``, N; reset at the start of each period).
 LOAD_CELL_STATES = 5
+
+#: Integration schemes of :class:`Plant`: "etd" (exponential, linear part exact; fltune.sim.exponential)
+#: and "rk4" (the classical fixed-step RK4 of earlier versions).
+INTEGRATORS = ("etd", "rk4")
+
+#: ``rate h`` bound of the exponential integrator's remainder (:func:`etd_substeps`).
+ETD_OMEGA_H = 0.25
 
 #: Coulomb friction is regularised as ``F_c tanh(theta_dot / v_eps)``; v_eps default (rad/s). Raised
 #: automatically when the regularised slope F_c/v_eps would make the joint stiff for the step size.
@@ -222,6 +229,30 @@ def env_params(pp: PlantParams, obstacles, pushes, load_cell=(2.0 * math.pi * 30
     return np.concatenate(parts) if parts else np.zeros(0)
 
 
+def etd_substeps(pp: PlantParams, sample_period_s: float, omega_h: float = ETD_OMEGA_H) -> int:
+    """Sub-steps per control period of the exponential integrator (``integrator="etd"``).
+
+    The linear part (modes, contact springs, current-loop, anti-alias and load-cell lags) is exact,
+    so only the remainder's rates count: the regularised friction slope ``F/(v_eps J)`` (Coulomb and
+    Stribeck levels), the joint viscous rate, the end-stop and gear springs (penalty springs switched
+    on by a state, not part of ``L``), each held to ``rate h <= omega_h``. Same ladder as
+    :func:`default_substeps`.
+    """
+    from .effects import bench_rate
+    f_level = max(pp.f_coul, pp.f_static if pp.effects.stribeck else 0.0)
+    j = pp.j_motor if pp.effects.backlash else pp.m_rr0
+    rate = max(f_level / (pp.v_eps * j) + pp.b_visc / j, bench_rate(pp, omega_h, lags=False), 1e-9)
+    return _ladder(max(1, int(math.ceil(sample_period_s * rate / omega_h))))
+
+
+def _ladder(m: int) -> int:
+    ladder = (1, 2, 3, 4, 5, 6, 8, 10, 12, 15, 20, 25, 30, 40, 50, 60, 80, 100)
+    for v in ladder:
+        if v >= m:
+            return v
+    return int(math.ceil(m / 25.0) * 25)
+
+
 def default_substeps(pp: PlantParams, sample_period_s: float, obstacles=(),
                      omega_h: float = 0.2, load_cell_omega: float = 0.0) -> int:
     """RK4 sub-steps per control period so that ``omega_max * h <= omega_h``.
@@ -284,9 +315,16 @@ class Plant:
     """
 
     def __init__(self, n: int, n_obs: int, n_push: int, sample_period_s: float, substeps: int,
-                 split_onset: bool = False, effects: PlantEffects | None = None):
+                 split_onset: bool = False, effects: PlantEffects | None = None,
+                 integrator: str = "rk4", exp_slot: int = 0, split_pieces: int = 1):
         import casadi as ca
         self.n, self.n_obs, self.n_push = n, n_obs, n_push
+        if integrator not in INTEGRATORS:
+            from fltune.errors import InputError
+            raise InputError(f"must be one of {', '.join(INTEGRATORS)}, got {integrator!r}",
+                             field="integrator")
+        self.integrator, self.exp_slot = integrator, int(exp_slot)
+        self.split_pieces = int(split_pieces)
         ef = self.effects = effects if effects is not None else PlantEffects()
         self.split_onset = bool(split_onset and n_obs)
         self.sample_period_s, self.substeps = float(sample_period_s), int(substeps)
@@ -301,7 +339,14 @@ class Plant:
         n_lc = LOAD_CELL_STATES if n_obs else 0
         self.nx = 2 * nq + ef.n_extra_states       # plant state incl. the bench-effect states
         self.nxa = self.nx + n_lc
-        e = ca.SX.sym("e", n_obs * (4 + n) + n_push * (1 + n) + (2 if n_obs else 0))
+        self.n_env = n_obs * (4 + n) + n_push * (1 + n) + (2 if n_obs else 0)
+        if integrator == "etd":
+            from .exponential import exp_layout
+            self.exp_layout = exp_layout(n, ef, n_obs)
+            n_e = self.n_env + 2 * self.exp_layout.block_size    # [env, free plant's, contact plant's]
+        else:
+            self.exp_layout, n_e = None, self.n_env
+        e = ca.SX.sym("e", n_e)
         tau = ca.SX.sym("tau")
         on = ca.SX.sym("on", n_obs)
         side = ca.SX.sym("side", n_obs)
@@ -400,6 +445,8 @@ class Plant:
             return ca.vertcat(x_end, ca.fmax(xk[nxl], f_end), ca.fmax(xk[nxl + 1], x_end[self.nx]))
 
         plain = ca.Function("rk4_plain", args, [with_maxima(rk4(xkl, h, on))])
+        if integrator == "etd":
+            plain = self._etd_substeps(ca, f, args, h, with_maxima, nxl)
         if not self.split_onset:
             self.substep = plain
         else:
@@ -425,22 +472,45 @@ class Plant:
                 t_split = ca.if_else(cond, ca.fmin(t_split, -pen / rate_safe), t_split)
             t_split = ca.fmax(0.0, ca.fmin(t_split, h))
             on_before = ca.vertcat(*[ca.if_else(conds[i], 0.0, on[i]) for i in range(n_obs)])
-            x_split = rk4(xkl, t_split, on_before)
-            x_next = rk4(x_split, h - t_split, on)
-            # the force just after the onset: the Kelvin-Voigt contact jumps to c * pen_rate at pen = 0+
-            f_onset = ca.SX(0.0)
-            for i in range(n_obs):
-                o = i * (4 + n)
-                xc, c, phic = e[o + 1], e[o + 3], e[o + 4:o + 4 + n]
-                rate_s = side[i] * (xc * x_split[nq] + ca.dot(phic, x_split[nq + 1:2 * nq]))
-                f_onset = ca.fmax(f_onset, ca.if_else(conds[i], ca.fmax(0.0, c * rate_s), 0.0))
-            split = ca.Function("rk4_split", args, [with_maxima(x_next, f_onset)])
             any_onset = conds[0]
             for cnd in conds[1:]:
                 any_onset = ca.logic_or(any_onset, cnd)
             onset = ca.Function("onset", args, [any_onset])
+            cv = ca.vertcat(*conds)
+            pieces = self.split_pieces if integrator == "etd" else 1
+            # the pieces on each side of the onset: MX calls of one RK4 piece (one body in the C code)
+            pre = ca.Function("onset_pre", args, [t_split, on_before, cv])
             am = [ca.MX.sym(f"a{j}", a.sparsity()) for j, a in enumerate(args)]
-            self.substep = ca.Function("rk4", am, [ca.if_else(onset(*am), split(*am), plain(*am), True)])
+            ts, ob, cvm = pre(*am)
+            xs_, hs_, os_ = ca.SX.sym("xs", nxl), ca.SX.sym("hs"), ca.SX.sym("os", n_obs)
+            piece = ca.Function("rk4_piece", [xs_, hs_, os_] + args[1:],
+                                [self._rk4_expr(ca, f, xs_, hs_, os_, args[1], *args[3:])])
+            fpk = ca.Function("piece_force", [xs_, os_] + args[1:],
+                              [self.total_contact(xs_[:self.nx], os_, side, p, e)])
+            xm = am[0][:nxl]
+            fmx = ca.MX(0.0)
+            for j in range(pieces):
+                xm = piece(xm, ts / pieces, ob, *am[1:])
+                if pieces > 1:
+                    fmx = ca.fmax(fmx, fpk(xm, ob, *am[1:]))
+            xsm = xm
+            for j in range(pieces):
+                xm = piece(xm, (h - ts) / pieces, am[2], *am[1:])
+                if pieces > 1 and j < pieces - 1:
+                    fmx = ca.fmax(fmx, fpk(xm, am[2], *am[1:]))
+            # the force just after the onset: the Kelvin-Voigt contact jumps to c * pen_rate at pen = 0+
+            x_split, x_next, fsym = ca.SX.sym("xsp", nxl), ca.SX.sym("xnx", nxl), ca.SX.sym("fp")
+            cvs = ca.SX.sym("cv", n_obs)
+            f_onset = fsym
+            for i in range(n_obs):
+                o = i * (4 + n)
+                xc, c, phic = e[o + 1], e[o + 3], e[o + 4:o + 4 + n]
+                rate_s = side[i] * (xc * x_split[nq] + ca.dot(phic, x_split[nq + 1:2 * nq]))
+                f_onset = ca.fmax(f_onset, ca.if_else(cvs[i], ca.fmax(0.0, c * rate_s), 0.0))
+            post = ca.Function("onset_post", args + [x_split, x_next, fsym, cvs],
+                               [with_maxima(x_next, f_onset)])
+            split_out = post(*am, xsm, xm, fmx, cvm)
+            self.substep = ca.Function("rk4", am, [ca.if_else(onset(*am), split_out, plain(*am), True)])
         if n_obs:
             # a period starts its maxima from the force at its first instant
             f0 = self.total_contact(xk[:self.nx], on, side, p, e)
@@ -461,6 +531,120 @@ class Plant:
         self._x, self._p, self._e = x, p, e
 
 
+    def _exp_data(self, ca, e, variant: int):
+        """Symbolic matrices of one variant (0 free, i + 1 obstacle i) of this plant's block."""
+        lay = self.exp_layout
+        off = self.n_env + self.exp_slot * lay.block_size
+        if variant:
+            off += lay.free_size + (variant - 1) * lay.contact_size
+        nc, ncc, r, nl, nn = lay.nx, len(lay.cc), len(lay.acc), len(lay.lc), len(lay.lcn)
+        out, pos = {}, [off]
+
+        def take(name, a, b):
+            out[name] = ca.reshape(e[pos[0]:pos[0] + a * b], a, b)
+            pos[0] += a * b
+        take("E2", nc, ncc)
+        take("E", nc, ncc)
+        for nm in ("P1", "P2", "Q1", "Q2", "F1", "F2", "F3"):
+            take(nm, nc, r)
+        take("Ell", nl, nl)
+        for nm in ("F1l", "F2l", "F3l"):
+            take(nm, nl, nn)
+        take("Lacc", r, ncc)
+        if variant:
+            take("Elc", nl, ncc)
+            for nm in ("F1la", "F2la", "F3la"):
+                take(nm, nl, r)
+            take("flin", 1, ncc)
+            from .exponential import INTERIOR
+            for j in range(len(INTERIOR)):
+                take(f"R{j}", 2, ncc)
+                take(f"T{j}", 2, r)
+        return out
+
+    def _etd_variant(self, ca, args, h, with_maxima, nxl, variant: int):
+        """One exponential (Krogstad ETD-RK4) step of length h with the linear part of ``variant``."""
+        from .exponential import INTERIOR
+        xk, tau, on, side, fpush, p, e = args
+        lay, n, nx = self.exp_layout, self.n, self.nx
+        D = self._exp_data(ca, e, variant)
+        acc = lay.acc
+        sd = side[variant - 1] if variant else None
+        if self.n_obs:
+            o_lc = self.n_obs * (4 + n) + self.n_push * (1 + n)
+            w2 = e[o_lc] ** 2
+
+        def N(xc_):
+            """Remainder rows: accelerations (plant) and, with obstacles, [F_f'', J'] (load cell)."""
+            xcc = ca.vertcat(xc_, tau, 1.0)
+            fx = self.ode(xc_, tau, on, side, fpush, p, e)
+            nu_a = ca.vertcat(*[fx[i] for i in acc]) - ca.mtimes(D["Lacc"], xcc)
+            if not self.n_obs:
+                return nu_a, None
+            dF = self.total_contact(xc_, on, side, p, e)
+            if variant:
+                dF = dF - sd * ca.mtimes(D["flin"], xcc)
+            return nu_a, ca.vertcat(w2 * dF, dF)
+
+        x0 = xk[:nx]
+        x0cc = ca.vertcat(x0, tau, 1.0)
+        n1, l1 = N(x0)
+        e2x = ca.mtimes(D["E2"], x0cc)
+        ex = ca.mtimes(D["E"], x0cc)
+        a = e2x + ca.mtimes(D["P1"], n1)
+        na_, la = N(a)
+        b = a + ca.mtimes(D["P2"], na_ - n1)
+        nb, lb = N(b)
+        c = ex + ca.mtimes(D["Q1"], n1) + ca.mtimes(D["Q2"], nb - n1)
+        nc_, lc_ = N(c)
+        x_core = ex + ca.mtimes(D["F1"], n1) + ca.mtimes(D["F2"], na_ + nb) + ca.mtimes(D["F3"], nc_)
+        if not self.n_obs:
+            return with_maxima(x_core)
+        xl0 = xk[nx:nxl]
+        x_lc = ca.mtimes(D["Ell"], xl0) + ca.mtimes(D["F1l"], l1) + ca.mtimes(D["F2l"], la + lb) \
+            + ca.mtimes(D["F3l"], lc_)
+        f_int = None
+        if variant:
+            x_lc = x_lc + sd * (ca.mtimes(D["Elc"], x0cc) + ca.mtimes(D["F1la"], n1)
+                                + ca.mtimes(D["F2la"], na_ + nb) + ca.mtimes(D["F3la"], nc_))
+            o = (variant - 1) * (4 + n)
+            alpha, xc, k, cd = e[o], e[o + 1], e[o + 2], e[o + 3]
+            f_int = ca.SX(0.0)
+            for j in range(len(INTERIOR)):    # contact force inside the step (per-period maxima)
+                s_ = ca.mtimes(D[f"R{j}"], x0cc) + ca.mtimes(D[f"T{j}"], n1)
+                pen, rate = sd * (s_[0] - xc * alpha), sd * s_[1]
+                fj = on[variant - 1] * ca.if_else(pen > 0, ca.fmax(0, k * pen + cd * rate), 0)
+                f_int = ca.fmax(f_int, fj)
+        return with_maxima(ca.vertcat(x_core, x_lc), f_int)
+
+    def _etd_substeps(self, ca, f, args, h, with_maxima, nxl):
+        """The exponential sub-step: the contact variant of the first obstacle in contact at the
+        sub-step start (short-circuit switch), else the free variant."""
+        free = ca.Function("etd_free", args, [self._etd_variant(ca, args, h, with_maxima, nxl, 0)])
+        if not self.n_obs:
+            return free
+        xk, on, side, e = args[0], args[2], args[3], args[6]
+        n, nq = self.n, self.n + 1
+        am = [ca.MX.sym(f"a{j}", a.sparsity()) for j, a in enumerate(args)]
+        out = free(*am)
+        for i in reversed(range(self.n_obs)):
+            o = i * (4 + n)
+            alpha, xc, phic = e[o], e[o + 1], e[o + 4:o + 4 + n]
+            pen = side[i] * (xc * xk[0] + ca.dot(phic, xk[1:nq]) - xc * alpha)
+            inc = ca.Function(f"in_contact{i}", args, [ca.logic_and(on[i] > 0, pen > 0)])
+            var = ca.Function(f"etd_contact{i}", args,
+                              [self._etd_variant(ca, args, h, with_maxima, nxl, i + 1)])
+            out = ca.if_else(inc(*am), var(*am), out, True)
+        return ca.Function("etd", am, [out])
+
+    @staticmethod
+    def _rk4_expr(ca, f, x0, hh, on_seg, tau, side, fpush, p, e):
+        k1 = f(x0, tau, on_seg, side, fpush, p, e)
+        k2 = f(x0 + hh / 2 * k1, tau, on_seg, side, fpush, p, e)
+        k3 = f(x0 + hh / 2 * k2, tau, on_seg, side, fpush, p, e)
+        k4 = f(x0 + hh * k3, tau, on_seg, side, fpush, p, e)
+        return x0 + hh / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
     def step_call(self, x, tau, on, side, fpush, p, e):
         """``substeps`` calls of the RK4 step on MX arguments (one body in the generated C)."""
         if self.period_start is not None:
@@ -471,14 +655,17 @@ class Plant:
 
 
 def build_plant(n: int, n_obs: int, n_push: int, sample_period_s: float, substeps: int,
-                split_onset: bool = False, effects: PlantEffects | None = None) -> Plant:
+                split_onset: bool = False, effects: PlantEffects | None = None,
+                integrator: str = "rk4", exp_slot: int = 0, split_pieces: int = 1) -> Plant:
     """Build (or fetch from the in-process cache) the CasADi plant functions."""
     key = (n, n_obs, n_push, float(sample_period_s), int(substeps), bool(split_onset and n_obs))
-    if effects is not None and effects.any:
-        key = key + (effects,)
+    eff = effects if effects is not None and effects.any else None
+    key = key + (eff,)
+    if integrator != "rk4":
+        key = key + (integrator, int(exp_slot), int(split_pieces))
     pl = _CACHE.get(key)
     if pl is None:
-        pl = Plant(*key)
+        pl = Plant(*key[:7], *key[7:])
         _CACHE[key] = pl
     return pl
 

@@ -125,10 +125,11 @@ def bench_constants(robot, pp, effects: PlantEffects, anti_alias_hz: float = 0.0
     return out
 
 
-def bench_rate(pp, omega_h: float) -> float:
+def bench_rate(pp, omega_h: float, lags: bool = True) -> float:
     """Fastest rate the switched-on effects add (rad/s), for the sub-step count (``omega_max h <=
     omega_h``): stop and gear springs as oscillations; the current-loop and anti-alias lags (real
-    poles, resolved to ``omega h <= 1``) scaled by ``omega_h``; the Stribeck slope ``F_s/(eps J)``."""
+    poles, resolved to ``omega h <= 1``) scaled by ``omega_h``; the Stribeck slope ``F_s/(eps J)``.
+    ``lags=False``: without the two lags (the exponential integrator integrates them exactly)."""
     ef = getattr(pp, "effects", None)
     if ef is None or not ef.any:
         return 0.0
@@ -138,9 +139,9 @@ def bench_rate(pp, omega_h: float) -> float:
     if ef.backlash:
         r = max(r, math.sqrt(pp.gear_k * (1.0 / pp.j_motor + 1.0 / pp.m_rr0)),
                 pp.f_coul / (pp.v_eps * pp.j_motor) + pp.b_visc / pp.j_motor)
-    if ef.current_loop:
+    if ef.current_loop and lags:
         r = max(r, pp.omega_c * omega_h)
-    if ef.anti_alias:
+    if ef.anti_alias and lags:
         r = max(r, pp.omega_aa * omega_h)
     if ef.stribeck:
         r = max(r, pp.f_static / (pp.v_eps * (pp.j_motor if ef.backlash else pp.m_rr0)))

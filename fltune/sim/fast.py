@@ -42,9 +42,14 @@ def compensated_reference(mirror, theta_d):
     return np.array([mirror.compensate(float(v)) for v in vals])[inv.reshape(-1)]
 
 
-def sample_function(prep, mirror):
-    """One control sample (X, U, P) -> (X', Y): SX sensors + controller, then the RK4 plant step with
-    the fine (contact) or free sub-step count chosen by a short-circuit switch (only one runs)."""
+def sample_function(prep, mirror, env_input: bool = False):
+    """One control sample (X, U, P) -> (X', Y): SX sensors + controller, then the plant step with
+    the fine (contact) or free sub-step count chosen by a short-circuit switch (only one runs).
+
+    ``env_input``: the environment vector (with the exponential integrator's matrices, thousands of
+    numbers) is a fourth input ``E`` instead of a slice of ``P`` (``P`` then holds the plant,
+    controller, encoder and strain numbers): the compiled loop passes it by pointer instead of
+    copying it every sample."""
     import casadi as ca
     plant, plant_free = prep.plant, prep.plant_free
     n, n_obs, n_push, d = prep.pp.n, prep.n_obs, prep.n_push, prep.delay
@@ -59,9 +64,10 @@ def sample_function(prep, mirror):
     nP = n_p + n_e + n_c + 2
     X = ca.SX.sym("X", nX)
     U = ca.SX.sym("U", nU)
-    P = ca.SX.sym("P", nP)
-    p, e, c = P[:n_p], P[n_p:n_p + n_e], P[n_p + n_e:n_p + n_e + n_c]
-    enc, squant = P[n_p + n_e + n_c], P[n_p + n_e + n_c + 1]
+    P = ca.SX.sym("P", nP - n_e)     # plant, controller, encoder, strain quantum
+    e = ca.SX.sym("E", n_e)          # environment (+ the exponential integrator's matrices)
+    p, c = P[:n_p], P[n_p:n_p + n_c]
+    enc, squant = P[n_p + n_c], P[n_p + n_c + 1]
     x = X[:nx]
     xa = X[:nxa]
     cs = X[nxa:nxa + ncs]
@@ -107,11 +113,11 @@ def sample_function(prep, mirror):
     rest_new = ca.vertcat(cs_new, buf_new, side, on)
     Y = ca.vertcat(x, theta_m, strain_m, plant.outputs(x, p), tau_cmd, tau_app, fc,
                    plant.energy(x, p), near, sig)
-    pre = ca.Function("fltune_pre", [X, U, P], [xa, tau_app, side, rest_new, Y, near])
-    Xm, Um, Pm = ca.MX.sym("X", nX), ca.MX.sym("U", nU), ca.MX.sym("P", nP)
-    xm, taum, sidem, restm, Ym, nearm = pre(Xm, Um, Pm)
+    pre = ca.Function("fltune_pre", [X, U, P, e], [xa, tau_app, side, rest_new, Y, near])
+    Xm, Um, Pm, Em = ca.MX.sym("X", nX), ca.MX.sym("U", nU), ca.MX.sym("P", nP - n_e), ca.MX.sym("E", n_e)
+    xm, taum, sidem, restm, Ym, nearm = pre(Xm, Um, Pm, Em)
     onm, fpm = Um[1:1 + n_obs], Um[1 + n_obs:1 + n_obs + n_push]
-    pm, em = Pm[:n_p], Pm[n_p:n_p + n_e]
+    pm, em = Pm[:n_p], Em
     if n_obs:
         x_new = ca.if_else(nearm, plant.step_call(xm, taum, onm, sidem, fpm, pm, em),
                            plant_free.step_call(xm, taum, onm, sidem, fpm, pm, em), True)
@@ -119,7 +125,12 @@ def sample_function(prep, mirror):
         x_new = plant_free.step_call(xm, taum, onm, sidem, fpm, pm, em)
     if n_obs:   # load cell: F_f and J at t_k, the period's sub-step maxima of F and F_f (after the step)
         Ym = ca.vertcat(Ym, xm[nx], xm[nx + 2], x_new[nx + 3], x_new[nx + 4])
-    return ca.Function("fltune_sample", [Xm, Um, Pm], [ca.vertcat(x_new, restm), Ym])
+    if env_input:
+        return ca.Function("fltune_sample", [Xm, Um, Pm, Em], [ca.vertcat(x_new, restm), Ym])
+    inner = ca.Function("fltune_sample_e", [Xm, Um, Pm, Em], [ca.vertcat(x_new, restm), Ym])
+    Pf = ca.MX.sym("P", nP)          # the loop_inputs layout: [p, e, controller, encoder, quantum]
+    out = inner(Xm, Um, ca.vertcat(Pf[:n_p], Pf[n_p + n_e:]), Pf[n_p:n_p + n_e])
+    return ca.Function("fltune_sample", [Xm, Um, Pf], list(out))
 
 
 def _compile(fun, name: str):
@@ -144,7 +155,7 @@ def _compile(fun, name: str):
 def build_loop_function(prep, mirror, compile: bool = True):
     """The chunk function ``(X0, U[:, CHUNK], P) -> (X[:, CHUNK], Y[:, CHUNK])`` (cached)."""
     key = (prep.pp.n, prep.n_obs, prep.n_push, prep.plant.sample_period_s, prep.substeps,
-           prep.substeps_free, prep.delay,
+           prep.substeps_free, prep.delay, prep.integrator, prep.plant.split_pieces,
            mirror.structure, compile)
     if prep.plant.effects.any:
         key = key + (prep.plant.effects,)
@@ -161,7 +172,7 @@ def build_loop_function(prep, mirror, compile: bool = True):
 
 
 def simulate_fast(model, controller, scenario, mirror, *, substeps=None,
-                  friction_velocity_rad_s=None, compile: bool = True) -> SimResult:
+                  friction_velocity_rad_s=None, compile: bool = True, integrator: str = "etd") -> SimResult:
     """Fast path of :func:`fltune.sim.simulate` (same inputs, same recorded quantities).
 
     ``mirror`` comes from :func:`fltune.sim.fast_controllers.mirror_for`; ``compile=False`` evaluates
@@ -169,11 +180,11 @@ def simulate_fast(model, controller, scenario, mirror, *, substeps=None,
     initial measured angle) but not stepped.
     """
     prep = prepare(model, controller, scenario, substeps=substeps,
-                   friction_velocity_rad_s=friction_velocity_rad_s)
+                   friction_velocity_rad_s=friction_velocity_rad_s, integrator=integrator)
     s, pp = prep.sampled, prep.pp
     if not np.all(np.isfinite(s.theta_d)):
         return simulate_reference(model, controller, scenario, substeps=substeps,
-                                  friction_velocity_rad_s=friction_velocity_rad_s)
+                                  friction_velocity_rad_s=friction_velocity_rad_s, integrator=integrator)
     f = build_loop_function(prep, mirror, compile)
     N1 = s.t.size
     thd = compensated_reference(mirror, s.theta_d)
@@ -204,7 +215,7 @@ def simulate_fast(model, controller, scenario, mirror, *, substeps=None,
     res = unpack_outputs(Y, prep, mirror, "fast")
     if res is None:
         return simulate_reference(model, controller, scenario, substeps=substeps,
-                                  friction_velocity_rad_s=friction_velocity_rad_s)
+                                  friction_velocity_rad_s=friction_velocity_rad_s, integrator=integrator)
     return res
 
 

@@ -66,6 +66,7 @@ class Prepared:
     x0a: np.ndarray | None = None     # x0 with the load-cell states (zero) appended; see Plant
     enc_index: int = 0           # state the encoder reads (motor side with backlash)
     aa_index: int = 0            # state of the anti-aliased strain (0: none, the modal strain)
+    integrator: str = "etd"      # fltune.sim.dynamics.INTEGRATORS
 
 
 def initial_state(pp, scenario: Scenario) -> np.ndarray:
@@ -119,8 +120,14 @@ def near_contact(x, n, on, side, geo, T) -> bool:
 
 
 def prepare(model, controller, scenario: Scenario, *, substeps=None,
-            friction_velocity_rad_s: float | None = None) -> Prepared:
-    from .dynamics import build_plant, default_substeps, env_params, plant_params
+            friction_velocity_rad_s: float | None = None, integrator: str = "etd") -> Prepared:
+    """The numbers every loop integrates. ``integrator``: "etd" (exponential, default) or "rk4"
+    (fltune.sim.dynamics.INTEGRATORS); ``substeps`` as in :func:`fltune.sim.simulate`."""
+    from .dynamics import (INTEGRATORS, build_plant, default_substeps, env_params, etd_substeps,
+                           plant_params)
+    if integrator not in INTEGRATORS:
+        raise InputError(f"must be one of {', '.join(INTEGRATORS)}, got {integrator!r}",
+                         field="integrator")
     fs = controller_sample_rate(controller, model)
     T = 1.0 / fs
     from .effects import resolve_effects
@@ -130,7 +137,12 @@ def prepare(model, controller, scenario: Scenario, *, substeps=None,
     lc = (2.0 * math.pi * float(scenario.sensors.load_cell_bandwidth_hz),
           float(scenario.sensors.load_cell_damping_ratio))
     w_lc = lc[0] if scenario.obstacles else 0.0      # the load-cell filter is integrated with the plant
-    if substeps is None:
+    # RK4 sub-steps of the contact step: the exponential scheme's onset split runs RK4 pieces this long
+    rk4_contact = max(default_substeps(pp, T, (), omega_h=FREE_OMEGA_H, load_cell_omega=w_lc),
+                      default_substeps(pp, T, scenario.obstacles, load_cell_omega=w_lc))
+    if substeps is None and integrator == "etd":
+        substeps_free = substeps = etd_substeps(pp, T)
+    elif substeps is None:
         substeps_free = default_substeps(pp, T, (), omega_h=FREE_OMEGA_H, load_cell_omega=w_lc)
         substeps = max(substeps_free, default_substeps(pp, T, scenario.obstacles, load_cell_omega=w_lc))
     elif np.ndim(substeps) == 0:
@@ -151,15 +163,24 @@ def prepare(model, controller, scenario: Scenario, *, substeps=None,
             import dataclasses
             pp = dataclasses.replace(pp, v_eps=v_min)
     sampled = sample_scenario(scenario, fs, pp.length)
-    plant = build_plant(pp.n, len(scenario.obstacles), len(scenario.pushes), T, substeps,
-                        split_onset=True, effects=effects)
-    plant_free = build_plant(pp.n, len(scenario.obstacles), len(scenario.pushes), T, substeps_free,
-                             effects=effects)
+    n_obs = len(scenario.obstacles)
+    pieces = max(1, -(-rk4_contact // substeps)) if integrator == "etd" else 1
+    plant = build_plant(pp.n, n_obs, len(scenario.pushes), T, substeps,
+                        split_onset=True, effects=effects, integrator=integrator, exp_slot=1,
+                        split_pieces=pieces)
+    plant_free = build_plant(pp.n, n_obs, len(scenario.pushes), T, substeps_free,
+                             effects=effects, integrator=integrator, exp_slot=0)
+    evec = env_params(pp, scenario.obstacles, scenario.pushes, lc)
+    if integrator == "etd":
+        from .exponential import exp_vector
+        lay = plant.exp_layout
+        evec = np.concatenate([evec, exp_vector(pp, T / substeps_free, lay, scenario.obstacles, lc),
+                               exp_vector(pp, T / substeps, lay, scenario.obstacles, lc)])
     nq2 = 2 * (pp.n + 1)
     enc_index = nq2 + int(effects.current_loop) if effects.backlash else 0
     aa_index = nq2 + int(effects.current_loop) + 2 * int(effects.backlash) if effects.anti_alias else 0
     res = pp.encoder_resolution_rad if scenario.sensors.quantise_encoder else None
-    return Prepared(pp=pp, pvec=pp.vector(), evec=env_params(pp, scenario.obstacles, scenario.pushes, lc),
+    return Prepared(pp=pp, pvec=pp.vector(), evec=evec,
                     sampled=sampled, plant=plant, x0=initial_state(pp, scenario),
                     enc_res=float(res or 0.0), strain_quantum=float(scenario.sensors.strain_quantum),
                     delay=int(scenario.delay_samples), substeps=int(substeps),
@@ -167,7 +188,7 @@ def prepare(model, controller, scenario: Scenario, *, substeps=None,
                     n_obs=len(scenario.obstacles), n_push=len(scenario.pushes),
                     x0a=np.concatenate([initial_state(pp, scenario),
                                         np.zeros(plant.nxa - plant.nx)]),
-                    enc_index=enc_index, aa_index=aa_index)
+                    enc_index=enc_index, aa_index=aa_index, integrator=integrator)
 
 
 def post_outputs(plant, X, active, sides, p, e):

@@ -21,10 +21,10 @@ def _sig_arrays(rows: list[dict], n: int) -> dict:
 
 
 def simulate_reference(model, controller, scenario: Scenario, *, substeps: int | None = None,
-                       friction_velocity_rad_s: float | None = None) -> SimResult:
+                       friction_velocity_rad_s: float | None = None, integrator: str = "etd") -> SimResult:
     """Reference loop: Python controller ``step`` + CasADi plant step per sample (ground truth)."""
     prep = prepare(model, controller, scenario, substeps=substeps,
-                   friction_velocity_rad_s=friction_velocity_rad_s)
+                   friction_velocity_rad_s=friction_velocity_rad_s, integrator=integrator)
     pp, plant, s = prep.pp, prep.plant, prep.sampled
     n, N1 = pp.n, s.t.size
     X = np.zeros((N1, prep.x0.size))

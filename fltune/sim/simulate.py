@@ -35,7 +35,8 @@ __all__ = ["simulate", "simulate_reference", "prepare", "Prepared", "quantise"]
 
 
 def simulate(model, controller, scenario: Scenario, *, method: str = "auto",
-             substeps: int | None = None, friction_velocity_rad_s: float | None = None) -> SimResult:
+             substeps: int | None = None, friction_velocity_rad_s: float | None = None,
+             integrator: str = "etd") -> SimResult:
     """Simulate the closed loop of ``controller`` on the flexible link of ``model``.
 
     Parameters
@@ -76,7 +77,7 @@ def simulate(model, controller, scenario: Scenario, *, method: str = "auto",
                              "use method='fast'", field="method")
         if mirror is not None and compiled_available():
             res = simulate_compiled(model, controller, scenario, mirror, substeps=substeps,
-                                    friction_velocity_rad_s=friction_velocity_rad_s)
+                                    friction_velocity_rad_s=friction_velocity_rad_s, integrator=integrator)
             if res is not None:
                 return res
             if method == "compiled":
@@ -92,6 +93,6 @@ def simulate(model, controller, scenario: Scenario, *, method: str = "auto",
         else:
             from .fast import simulate_fast
             return simulate_fast(model, controller, scenario, mirror, substeps=substeps,
-                                 friction_velocity_rad_s=friction_velocity_rad_s)
+                                 friction_velocity_rad_s=friction_velocity_rad_s, integrator=integrator)
     return simulate_reference(model, controller, scenario, substeps=substeps,
-                              friction_velocity_rad_s=friction_velocity_rad_s)
+                              friction_velocity_rad_s=friction_velocity_rad_s, integrator=integrator)
