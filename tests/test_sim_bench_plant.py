@@ -248,7 +248,9 @@ def test_every_effect_off_is_bitwise_todays_result():
     ref = np.load(HERE / "fixtures" / "sim_baseline_main.npz")
     n = 0
     for key, model, ctrl, scen, method in mod.cases():
-        res = simulate(model, ctrl, dataclasses.replace(scen, plant_effects="ideal"), method=method)
+        # the fixture is the RK4 scheme's result (the scheme of the baseline, kept as integrator="rk4")
+        res = simulate(model, ctrl, dataclasses.replace(scen, plant_effects="ideal"), method=method,
+                       integrator="rk4")
         for f in ("theta", "theta_dot", "eta", "theta_meas", "strain", "torque_cmd", "torque_applied",
                   "contact_force", "tip_deflection"):
             np.testing.assert_array_equal(getattr(res, f), ref[f"{key}:{f}"], err_msg=f"{key}:{f}")

@@ -93,7 +93,7 @@ def test_onset_split_only_where_predicted():
     import casadi as ca
     from fltune.sim.prepared import prepare
     model, params, scen = _setup()
-    prep = prepare(model, control.make_controller("fl-vb-psmc", params), scen)
+    prep = prepare(model, control.make_controller("fl-vb-psmc", params), scen, integrator="rk4")
     pl = prep.plant
     n, nq = prep.pp.n, prep.pp.n + 1
     ob = scen.obstacles[0]

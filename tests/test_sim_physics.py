@@ -135,25 +135,28 @@ def test_obstacle_behind_the_link_blocks_decreasing_angle():
     assert abs(res.tip_angle[k] + 0.3) < 1e-4 and res.contact_force.min() >= 0
 
 
-def test_halving_the_step_changes_results_below_tolerance():
+@pytest.mark.parametrize("integrator, tol_contact, tol_imp", [("rk4", 1e-5, 1e-3), ("etd", 2e-5, 3e-3)])
+def test_halving_the_step_changes_results_below_tolerance(integrator, tol_contact, tol_imp):
     # stated tolerances (docs/simulator.md), default step vs half step, PD closed loop:
-    # free motion with friction: theta 5e-6 rad (measured 1.0e-6), tip 1e-5 m (4.9e-7); through
-    # repeated impacts on the stop (RK4 steps split at the predicted contact onset): theta 1e-5 rad
-    # (1.5e-6), tip 2e-5 m (3.3e-6), contact impulse 1e-3 relative (5.2e-5).
-    for obstacles, tol_theta in (((), 5e-6), ((Obstacle(0.4, 0.5, 0.0, 1.2),), 1e-5)):
+    # free motion with friction: theta 5e-6 rad (measured rk4 1.0e-6, etd 3.8e-8), tip 1e-5 m
+    # (4.9e-7); through repeated impacts on the stop (RK4 steps split at the predicted contact
+    # onset): theta 1e-5 rad for rk4 (1.5e-6), 2e-5 for etd (1.04e-5: its contact step, 1/3 ms, is
+    # 5x RK4's), tip 2e-5 m (3.3e-6), the sum of the sampled contact forces 1e-3 relative for rk4
+    # (5.2e-5), 3e-3 for etd (1.3e-3).
+    for obstacles, tol_theta in (((), 5e-6), ((Obstacle(0.4, 0.5, 0.0, 1.2),), tol_contact)):
         model = cantilever_model(3, payload=0.02, zeta=0.01, viscous=0.01, coulomb=0.02)
         ctrl = lambda: PDStandin(kp=20, kd=1.0, limit=2.0, gc=model.rigid.gravity_torque_nm)
         scen = Scenario(duration_s=2.0, reference=lambda t: 0.6 if t > 0.1 else 0.0,
                         obstacles=obstacles)
-        a = simulate(model, ctrl(), scen, method="reference")
-        b = simulate(model, ctrl(), scen, method="reference",
+        a = simulate(model, ctrl(), scen, method="reference", integrator=integrator)
+        b = simulate(model, ctrl(), scen, method="reference", integrator=integrator,
                      substeps=(2 * a.substeps_free, 2 * a.substeps))
         assert np.max(np.abs(a.theta - b.theta)) < tol_theta
         assert np.max(np.abs(a.tip_y - b.tip_y)) < 2 * tol_theta
         if obstacles:
             imp_a, imp_b = a.contact_force.sum(), b.contact_force.sum()
             assert imp_a > 1000.0                      # > 1 N s: it pressed on the stop
-            assert abs(imp_a / imp_b - 1) < 1e-3
+            assert abs(imp_a / imp_b - 1) < tol_imp
         else:
             assert np.max(np.abs(a.strain_true - b.strain_true)) < 1e-7
 

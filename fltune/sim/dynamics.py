@@ -46,7 +46,7 @@ import numpy as np
 
 __all__ = [
     "PlantParams", "plant_params", "PlantLayout", "build_plant", "Plant", "env_params",
-    "default_substeps", "etd_substeps", "INTEGRATORS", "modal_integrals", "DEFAULT_FRICTION_VELOCITY_RAD_S", "LOAD_CELL_STATES",
+    "default_substeps", "etd_substeps", "etd_contact_substeps", "linear_omega_max", "INTEGRATORS", "modal_integrals", "DEFAULT_FRICTION_VELOCITY_RAD_S", "LOAD_CELL_STATES",
 ]
 
 #: Extra plant states when obstacles exist (appended to ``x``): the load cell's low-pass output
@@ -59,7 +59,15 @@ LOAD_CELL_STATES = 5
 INTEGRATORS = ("etd", "rk4")
 
 #: ``rate h`` bound of the exponential integrator's remainder (:func:`etd_substeps`).
-ETD_OMEGA_H = 0.25
+ETD_OMEGA_H = 0.5
+#: ``omega_max h`` bound of the exponential integrator's contact step (:func:`etd_contact_substeps`).
+ETD_CONTACT_OMEGA_H = 1.0
+
+#: Friction knee of the exponential step (:class:`Plant`): a sub-step whose linearly predicted drive
+#: speed range reaches ``|w| < KNEE_BAND v_eps`` and moves by more than ``KNEE_FAST v_eps`` runs RK4
+#: pieces instead.
+KNEE_BAND = 3.0
+KNEE_FAST = 0.5
 
 #: Coulomb friction is regularised as ``F_c tanh(theta_dot / v_eps)``; v_eps default (rad/s). Raised
 #: automatically when the regularised slope F_c/v_eps would make the joint stiff for the step size.
@@ -229,6 +237,33 @@ def env_params(pp: PlantParams, obstacles, pushes, load_cell=(2.0 * math.pi * 30
     return np.concatenate(parts) if parts else np.zeros(0)
 
 
+def linear_omega_max(pp: PlantParams, obstacles=()) -> float:
+    """Highest natural frequency (rad/s) of the plant linearised at q = 0, joint free, with every
+    obstacle's contact spring ``k g g^T`` (``g = [x_c, phi(x_c)]``) added."""
+    n = pp.n
+    mass = np.zeros((n + 1, n + 1))
+    mass[0, 0] = pp.m_rr0
+    mass[0, 1:] = mass[1:, 0] = pp.m_rf
+    mass[1:, 1:] = pp.M_ff
+    k = np.zeros((n + 1, n + 1))
+    k[1:, 1:] = np.diag(pp.omega2)
+    for ob in obstacles:
+        gvec = np.concatenate([[ob.position_m], pp.phi(ob.position_m)])
+        k = k + ob.stiffness * np.outer(gvec, gvec)
+    lam = np.linalg.eigvals(np.linalg.solve(mass, k)).real
+    return math.sqrt(max(lam.max(), 0.0))
+
+
+def etd_contact_substeps(pp: PlantParams, sample_period_s: float, obstacles,
+                         omega_h: float = ETD_CONTACT_OMEGA_H) -> int:
+    """Contact-step sub-steps of the exponential integrator: at least :func:`etd_substeps`, and
+    ``omega_max h <= omega_h`` with the contact springs (the spring is exact inside the step, but the
+    per-period force maxima are taken at the sub-step ends and 3 interior points, and contact
+    bounces are shorter than a period)."""
+    m = max(1, int(math.ceil(sample_period_s * linear_omega_max(pp, obstacles) / omega_h)))
+    return _ladder(max(m, etd_substeps(pp, sample_period_s)))
+
+
 def etd_substeps(pp: PlantParams, sample_period_s: float, omega_h: float = ETD_OMEGA_H) -> int:
     """Sub-steps per control period of the exponential integrator (``integrator="etd"``).
 
@@ -263,18 +298,7 @@ def default_substeps(pp: PlantParams, sample_period_s: float, obstacles=(),
     its low-pass is integrated with the plant) counted as rates. Rounded up to the ladder
     1, 2, 3, 4, 5, 6, 8, 10, 12, 15, 20, 25, 30, 40, ... (fewer distinct compiled structures).
     """
-    n = pp.n
-    mass = np.zeros((n + 1, n + 1))
-    mass[0, 0] = pp.m_rr0
-    mass[0, 1:] = mass[1:, 0] = pp.m_rf
-    mass[1:, 1:] = pp.M_ff
-    k = np.zeros((n + 1, n + 1))
-    k[1:, 1:] = np.diag(pp.omega2)
-    for ob in obstacles:
-        gvec = np.concatenate([[ob.position_m], pp.phi(ob.position_m)])
-        k = k + ob.stiffness * np.outer(gvec, gvec)
-    lam = np.linalg.eigvals(np.linalg.solve(mass, k)).real
-    w_max = math.sqrt(max(lam.max(), 0.0))
+    w_max = linear_omega_max(pp, obstacles)
     rate = pp.f_coul / (pp.v_eps * pp.m_rr0) + pp.b_visc / pp.m_rr0 + float(np.max(pp.dmp, initial=0.0))
     from .effects import bench_rate
     w_max = max(w_max, rate, float(load_cell_omega), bench_rate(pp, omega_h), 1e-9)
@@ -445,9 +469,11 @@ class Plant:
             return ca.vertcat(x_end, ca.fmax(xk[nxl], f_end), ca.fmax(xk[nxl + 1], x_end[self.nx]))
 
         plain = ca.Function("rk4_plain", args, [with_maxima(rk4(xkl, h, on))])
+        self._f_lc, self._veps, self._pj = f, P["v_eps"], P
+        self._drive_index = 2 * nq + int(ef.current_loop) + 1 if ef.backlash else nq
         if integrator == "etd":
-            plain = self._etd_substeps(ca, f, args, h, with_maxima, nxl)
-        if not self.split_onset:
+            self.substep = self._etd_substep(ca, args, h, with_maxima, nxl)
+        elif not self.split_onset:
             self.substep = plain
         else:
             # Contact onset inside the step: the damper makes the force jump to c*pen_rate at
@@ -472,45 +498,22 @@ class Plant:
                 t_split = ca.if_else(cond, ca.fmin(t_split, -pen / rate_safe), t_split)
             t_split = ca.fmax(0.0, ca.fmin(t_split, h))
             on_before = ca.vertcat(*[ca.if_else(conds[i], 0.0, on[i]) for i in range(n_obs)])
-            any_onset = conds[0]
-            for cnd in conds[1:]:
-                any_onset = ca.logic_or(any_onset, cnd)
-            onset = ca.Function("onset", args, [any_onset])
-            cv = ca.vertcat(*conds)
-            pieces = self.split_pieces if integrator == "etd" else 1
-            # the pieces on each side of the onset: MX calls of one RK4 piece (one body in the C code)
-            pre = ca.Function("onset_pre", args, [t_split, on_before, cv])
-            am = [ca.MX.sym(f"a{j}", a.sparsity()) for j, a in enumerate(args)]
-            ts, ob, cvm = pre(*am)
-            xs_, hs_, os_ = ca.SX.sym("xs", nxl), ca.SX.sym("hs"), ca.SX.sym("os", n_obs)
-            piece = ca.Function("rk4_piece", [xs_, hs_, os_] + args[1:],
-                                [self._rk4_expr(ca, f, xs_, hs_, os_, args[1], *args[3:])])
-            fpk = ca.Function("piece_force", [xs_, os_] + args[1:],
-                              [self.total_contact(xs_[:self.nx], os_, side, p, e)])
-            xm = am[0][:nxl]
-            fmx = ca.MX(0.0)
-            for j in range(pieces):
-                xm = piece(xm, ts / pieces, ob, *am[1:])
-                if pieces > 1:
-                    fmx = ca.fmax(fmx, fpk(xm, ob, *am[1:]))
-            xsm = xm
-            for j in range(pieces):
-                xm = piece(xm, (h - ts) / pieces, am[2], *am[1:])
-                if pieces > 1 and j < pieces - 1:
-                    fmx = ca.fmax(fmx, fpk(xm, am[2], *am[1:]))
+            x_split = rk4(xkl, t_split, on_before)
+            x_next = rk4(x_split, h - t_split, on)
             # the force just after the onset: the Kelvin-Voigt contact jumps to c * pen_rate at pen = 0+
-            x_split, x_next, fsym = ca.SX.sym("xsp", nxl), ca.SX.sym("xnx", nxl), ca.SX.sym("fp")
-            cvs = ca.SX.sym("cv", n_obs)
-            f_onset = fsym
+            f_onset = ca.SX(0.0)
             for i in range(n_obs):
                 o = i * (4 + n)
                 xc, c, phic = e[o + 1], e[o + 3], e[o + 4:o + 4 + n]
                 rate_s = side[i] * (xc * x_split[nq] + ca.dot(phic, x_split[nq + 1:2 * nq]))
-                f_onset = ca.fmax(f_onset, ca.if_else(cvs[i], ca.fmax(0.0, c * rate_s), 0.0))
-            post = ca.Function("onset_post", args + [x_split, x_next, fsym, cvs],
-                               [with_maxima(x_next, f_onset)])
-            split_out = post(*am, xsm, xm, fmx, cvm)
-            self.substep = ca.Function("rk4", am, [ca.if_else(onset(*am), split_out, plain(*am), True)])
+                f_onset = ca.fmax(f_onset, ca.if_else(conds[i], ca.fmax(0.0, c * rate_s), 0.0))
+            split = ca.Function("rk4_split", args, [with_maxima(x_next, f_onset)])
+            any_onset = conds[0]
+            for cnd in conds[1:]:
+                any_onset = ca.logic_or(any_onset, cnd)
+            onset = ca.Function("onset", args, [any_onset])
+            am = [ca.MX.sym(f"a{j}", a.sparsity()) for j, a in enumerate(args)]
+            self.substep = ca.Function("rk4", am, [ca.if_else(onset(*am), split(*am), plain(*am), True)])
         if n_obs:
             # a period starts its maxima from the force at its first instant
             f0 = self.total_contact(xk[:self.nx], on, side, p, e)
@@ -621,9 +624,7 @@ class Plant:
         """The exponential sub-step: the contact variant of the first obstacle in contact at the
         sub-step start (short-circuit switch), else the free variant."""
         free = ca.Function("etd_free", args, [self._etd_variant(ca, args, h, with_maxima, nxl, 0)])
-        if not self.n_obs:
-            return free
-        xk, on, side, e = args[0], args[2], args[3], args[6]
+        xk, tau, on, side, fpush, p, e = args
         n, nq = self.n, self.n + 1
         am = [ca.MX.sym(f"a{j}", a.sparsity()) for j, a in enumerate(args)]
         out = free(*am)
@@ -636,6 +637,63 @@ class Plant:
                               [self._etd_variant(ca, args, h, with_maxima, nxl, i + 1)])
             out = ca.if_else(inc(*am), var(*am), out, True)
         return ca.Function("etd", am, [out])
+
+    def _etd_substep(self, ca, args, h, with_maxima, nxl):
+        """Exponential sub-step, or ``split_pieces`` sub-steps of the RK4 scheme (with its onset
+        split) where the remainder changes within the step faster than the step resolves: a
+        predicted contact onset or separation, the drive speed crossing the friction knee, the
+        current loop carrying the torque across an envelope limit (:meth:`_events`)."""
+        etd = self._etd_substeps(ca, None, args, h, with_maxima, nxl)
+        if self.split_pieces <= 1:
+            return etd
+        rk = build_plant(self.n, self.n_obs, self.n_push, self.sample_period_s,
+                         self.substeps * self.split_pieces, split_onset=self.split_onset,
+                         effects=self.effects)
+        self.rk4_plant = rk
+        am = [ca.MX.sym(f"a{j}", a.sparsity()) for j, a in enumerate(args)]
+        xm = am[0]
+        e_rk = am[6][:self.n_env]
+        for _ in range(self.split_pieces):
+            xm = rk.substep(xm, am[1], am[2], am[3], am[4], am[5], e_rk)
+        pieces = ca.Function("rk4_pieces", am, [xm])
+        ev = ca.Function("events", args, [self._events(ca, args, h)])
+        return ca.Function("etd_or_rk4", am, [ca.if_else(ev(*am), pieces(*am), etd(*am), True)])
+
+    def _events(self, ca, args, h):
+        """True where the sub-step [0, h] holds an event the exponential step resolves poorly."""
+        xk, tau, on, side, fpush, p, e = args
+        n, nq = self.n, self.n + 1
+        xdot = self.ode(xk[:self.nx], tau, on, side, fpush, p, e)
+        iw = self._drive_index
+        w0, acc_w = xk[iw], xdot[iw]
+        if self.effects.current_loop:   # the acceleration once the current loop has followed
+            j_drive = self._pj["j_motor"] if self.effects.backlash else self._pj["m_rr0"]
+            acc_2 = acc_w + (tau - xk[2 * nq]) / j_drive
+        else:
+            acc_2 = acc_w
+        w1, w2 = w0 + h * acc_w, w0 + h * acc_2
+        band = KNEE_BAND * self._veps
+        lo, hi = ca.fmin(w0, ca.fmin(w1, w2)), ca.fmax(w0, ca.fmax(w1, w2))
+        event = ca.logic_and(ca.logic_and(lo < band, hi > -band), (hi - lo) > KNEE_FAST * self._veps)
+        if self.effects.envelope and self.effects.current_loop:
+            from .actuator import torque_limits
+            tlo, thi = torque_limits(w0, self._pj["tau_peak"], self._pj["tau_stall"], self._pj["omega_0"])
+            tm = xk[2 * nq]
+            event = ca.logic_or(event, ca.logic_or((tm - thi) * (tau - thi) < 0, (tm - tlo) * (tau - tlo) < 0))
+        for i in range(self.n_obs):     # onset or separation predicted (linear / quadratic in t)
+            o = i * (4 + n)
+            alpha, xc, k, c, phic = e[o], e[o + 1], e[o + 2], e[o + 3], e[o + 4:o + 4 + n]
+            pen = side[i] * (xc * xk[0] + ca.dot(phic, xk[1:nq]) - xc * alpha)
+            rate = side[i] * (xc * xk[nq] + ca.dot(phic, xk[nq + 1:2 * nq]))
+            acc = side[i] * (xc * xdot[nq] + ca.dot(phic, xdot[nq + 1:2 * nq]))
+            pen1 = pen + h * rate + 0.5 * h * h * acc
+            rate1 = rate + h * acc
+            onset = ca.logic_and(pen <= 0, ca.fmax(pen + h * rate, pen1) > 0)
+            f0 = k * pen + c * rate
+            sep = ca.logic_and(ca.logic_and(pen > 0, f0 > 0),
+                               ca.logic_or(pen1 <= 0, k * pen1 + c * rate1 <= 0))
+            event = ca.logic_or(event, ca.logic_and(on[i] > 0, ca.logic_or(onset, sep)))
+        return event
 
     @staticmethod
     def _rk4_expr(ca, f, x0, hh, on_seg, tau, side, fpush, p, e):

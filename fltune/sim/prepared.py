@@ -123,8 +123,8 @@ def prepare(model, controller, scenario: Scenario, *, substeps=None,
             friction_velocity_rad_s: float | None = None, integrator: str = "etd") -> Prepared:
     """The numbers every loop integrates. ``integrator``: "etd" (exponential, default) or "rk4"
     (fltune.sim.dynamics.INTEGRATORS); ``substeps`` as in :func:`fltune.sim.simulate`."""
-    from .dynamics import (INTEGRATORS, build_plant, default_substeps, env_params, etd_substeps,
-                           plant_params)
+    from .dynamics import (INTEGRATORS, build_plant, default_substeps, env_params,
+                           etd_contact_substeps, etd_substeps, plant_params)
     if integrator not in INTEGRATORS:
         raise InputError(f"must be one of {', '.join(INTEGRATORS)}, got {integrator!r}",
                          field="integrator")
@@ -137,22 +137,23 @@ def prepare(model, controller, scenario: Scenario, *, substeps=None,
     lc = (2.0 * math.pi * float(scenario.sensors.load_cell_bandwidth_hz),
           float(scenario.sensors.load_cell_damping_ratio))
     w_lc = lc[0] if scenario.obstacles else 0.0      # the load-cell filter is integrated with the plant
-    # RK4 sub-steps of the contact step: the exponential scheme's onset split runs RK4 pieces this long
-    rk4_contact = max(default_substeps(pp, T, (), omega_h=FREE_OMEGA_H, load_cell_omega=w_lc),
-                      default_substeps(pp, T, scenario.obstacles, load_cell_omega=w_lc))
-    if substeps is None and integrator == "etd":
-        substeps_free = substeps = etd_substeps(pp, T)
-    elif substeps is None:
-        substeps_free = default_substeps(pp, T, (), omega_h=FREE_OMEGA_H, load_cell_omega=w_lc)
-        substeps = max(substeps_free, default_substeps(pp, T, scenario.obstacles, load_cell_omega=w_lc))
+    # RK4 sub-step counts: the RK4 scheme's default, and the resolution of the exponential scheme's
+    # RK4 pieces (events: onsets, separations, friction knee, envelope limits)
+    rk4_free = default_substeps(pp, T, (), omega_h=FREE_OMEGA_H, load_cell_omega=w_lc)
+    rk4_contact = max(rk4_free, default_substeps(pp, T, scenario.obstacles, load_cell_omega=w_lc))
+    explicit = substeps is not None
+    if not explicit:
+        substeps_free, substeps = rk4_free, rk4_contact
     elif np.ndim(substeps) == 0:
         substeps_free = substeps = int(substeps)
     else:
         substeps_free, substeps = (int(v) for v in substeps)
     if substeps < 1 or substeps_free < 1:
         raise InputError(f"must be >= 1, got {substeps!r}", field="substeps")
-    # keep the regularised Coulomb slope resolvable by the chosen step (documented in simulator.md)
-    h = T / min(substeps, substeps_free)
+    # keep the regularised Coulomb slope resolvable by the RK4 step (documented in simulator.md); the
+    # exponential scheme keeps the RK4 default's v_eps (the same plant for both schemes, whatever its
+    # own step) and sizes its step by that slope (etd_substeps)
+    h = T / (rk4_free if integrator == "etd" else min(substeps, substeps_free))
     f_level = max(pp.f_coul, pp.f_static if effects.stribeck else 0.0)
     if f_level > 0 and friction_velocity_rad_s is None:
         v_min = pp.f_coul * h / (0.5 * pp.m_rr0)
@@ -162,6 +163,9 @@ def prepare(model, controller, scenario: Scenario, *, substeps=None,
         if pp.v_eps < v_min:
             import dataclasses
             pp = dataclasses.replace(pp, v_eps=v_min)
+    if integrator == "etd" and not explicit:
+        substeps_free = etd_substeps(pp, T)
+        substeps = etd_contact_substeps(pp, T, scenario.obstacles) if scenario.obstacles else substeps_free
     sampled = sample_scenario(scenario, fs, pp.length)
     n_obs = len(scenario.obstacles)
     pieces = max(1, -(-rk4_contact // substeps)) if integrator == "etd" else 1
@@ -169,7 +173,8 @@ def prepare(model, controller, scenario: Scenario, *, substeps=None,
                         split_onset=True, effects=effects, integrator=integrator, exp_slot=1,
                         split_pieces=pieces)
     plant_free = build_plant(pp.n, n_obs, len(scenario.pushes), T, substeps_free,
-                             effects=effects, integrator=integrator, exp_slot=0)
+                             effects=effects, integrator=integrator, exp_slot=0,
+                             split_pieces=max(1, -(-rk4_free // substeps_free)) if integrator == "etd" else 1)
     evec = env_params(pp, scenario.obstacles, scenario.pushes, lc)
     if integrator == "etd":
         from .exponential import exp_vector

@@ -4,12 +4,14 @@ Paper recipe (bench plant effects as the recipe sets them), 10 s, fl-vb-psmc, th
 at 0.6 rad during the first move. Per mode count (default 1, 3, 6; ``FLTUNE_BENCH_MODES``) it prints,
 from the same process and interleaved rounds (median of ``FLTUNE_BENCH_ROUNDS``, default 5):
 
-- compiled: one C call per scenario (fltune.sim.compiled);
+- compiled: one C call per scenario (fltune.sim.compiled), with the default exponential integrator
+  ("etd") and with the RK4 scheme ("rk4", the previous default) in the same interleaved rounds;
 - fast: the same generated sample function in chunks of 1000 samples from Python (fltune.sim.fast);
 - numpy RK4 baseline: the same model (CasADi ODE), the same integrator and sub-steps and the same
   Python controller, stepped by a plain numpy loop (on the first 0.3 s, scaled to 10 s: it is slow);
-- ODE evaluations per sample: the conditional onset split against the previous scheme (both halves
-  of the split in every contact sub-step), counted from the recorded step choice.
+- ODE evaluations per sample, counted from the recorded step choice: RK4 (4 per sub-step, + 4 per
+  sub-step with a predicted onset) and the exponential scheme (4 stages + 1 for the event test per
+  sub-step; a sub-step with an event runs the RK4 pieces on top, not counted: they are rare).
 
 Target: >= 500x real time at 3 modes. Run: ``python -m pytest tests/benchmarks/bench_sim_loops.py -s``
 """
@@ -41,7 +43,7 @@ def numpy_rk4_loop(model, controller, scenario):
     """The straightforward loop: the Python controller and a numpy RK4 over the CasADi ODE, with the
     simulator's sub-step counts and near-contact rule (no onset split, no load-cell states)."""
     from fltune.sim.prepared import _dot, near_contact, prepare, quantise
-    prep = prepare(model, controller, scenario)
+    prep = prepare(model, controller, scenario, integrator="rk4")
     pp, s, ode = prep.pp, prep.sampled, prep.plant.ode
     n, T = pp.n, s.sample_period_s
     x = prep.x0.copy()
@@ -72,6 +74,12 @@ def numpy_rk4_loop(model, controller, scenario):
     return calls / s.t.size
 
 
+def _cpu(fn):
+    t0 = time.process_time()
+    fn()
+    return time.process_time() - t0
+
+
 def _timed(fn):
     t0 = time.perf_counter()
     out = fn()
@@ -94,26 +102,31 @@ def test_bench_sim_loops():
         params = ControllerParams.from_robot(robot, model)
         ctrl = make_controller("fl-vb-psmc", params)
         comp = simulate(model, ctrl, scen, method="compiled")     # compile / load the cache
+        comp_rk = simulate(model, ctrl, scen, method="compiled", integrator="rk4")
         fast = simulate(model, ctrl, scen, method="fast")
-        tc, tf = [], []
+        tc, tr, tf = [], [], []
         for _ in range(ROUNDS):
-            tc.append(_timed(lambda: simulate(model, ctrl, scen, method="compiled"))[0])
-            tf.append(_timed(lambda: simulate(model, ctrl, scen, method="fast"))[0])
+            tc.append(_cpu(lambda: simulate(model, ctrl, scen, method="compiled")))
+            tr.append(_cpu(lambda: simulate(model, ctrl, scen, method="compiled", integrator="rk4")))
+            tf.append(_cpu(lambda: simulate(model, ctrl, scen, method="fast")))
         short = dataclasses.replace(scen, duration_s=BASE_S)
-        tb, calls_np = _timed(lambda: numpy_rk4_loop(model, make_controller("fl-vb-psmc", params), short))
-        fine = comp.signals["fine_step"]
-        sf, sc = comp.substeps_free, comp.substeps
-        ode_old = float(np.mean(np.where(fine > 0, 8 * sc, 4 * sf)))
-        ode_new = float(np.mean(np.where(fine > 0, 4 * sc, 4 * sf)))
-        mc, mf = statistics.median(tc), statistics.median(tf)
-        print(f"{n} mode(s), substeps free/contact {sf}/{sc}, contact step in {100 * fine.mean():.0f} % "
-              f"of the samples:")
-        print(f"  compiled (one C call)   : {mc * 1e3:8.1f} ms  {d / mc:7.1f}x")
-        print(f"  fast (chunked, Python)  : {mf * 1e3:8.1f} ms  {d / mf:7.1f}x   compiled/fast {mf / mc:.2f}")
-        print(f"  numpy RK4 loop baseline : {tb * 1e3 * d / BASE_S:8.0f} ms  {BASE_S / tb:7.2f}x   ({BASE_S:g} s slice, "
-              f"{calls_np:.0f} ODE calls/sample)")
-        print(f"  ODE calls per sample    : {ode_new:.1f} (+ 4 per sub-step with a predicted onset) "
-              f"against {ode_old:.1f} with the split in every contact sub-step ({ode_old / ode_new:.2f}x)")
+        t0 = time.process_time()
+        calls_np = numpy_rk4_loop(model, make_controller("fl-vb-psmc", params), short)
+        tb = time.process_time() - t0
+        mc, mr, mf = statistics.median(tc), statistics.median(tr), statistics.median(tf)
+        print(f"{n} mode(s), load average {os.getloadavg()[0]:.1f}; CPU time (user+sys) medians:")
+        for name, res, m in (("etd", comp, mc), ("rk4", comp_rk, mr)):
+            fine = res.signals["fine_step"]
+            sf, sc = res.substeps_free, res.substeps
+            per = 5 if name == "etd" else 4
+            calls = float(np.mean(np.where(fine > 0, per * sc, per * sf)))
+            print(f"  compiled {name}  : {m * 1e3:8.1f} ms  {d / m:7.1f}x   substeps free/contact {sf}/{sc}, "
+                  f"contact step in {100 * fine.mean():.0f} % of the samples, {calls:.1f} ODE calls/sample")
+        print(f"  etd / rk4 speed  : {mr / mc:.2f}x (same process, interleaved)")
+        print(f"  fast etd (chunked, Python): {mf * 1e3:8.1f} ms  {d / mf:7.1f}x   compiled/fast {mf / mc:.2f}")
+        print(f"  numpy RK4 loop baseline   : {tb * 1e3 * d / BASE_S:8.0f} ms  {BASE_S / tb:7.2f}x   "
+              f"({BASE_S:g} s slice, {calls_np:.0f} ODE calls/sample)")
         np.testing.assert_array_equal(comp.theta, fast.theta)          # same generated code
         if n == 3:
-            print(f"  target >= 500x at 3 modes: {'met' if d / mc >= 500 else f'NOT met ({500 * mc / d:.1f}x to go)'}")
+            print(f"  target >= 500x at 3 modes: {'met' if d / mc >= 500 else f'NOT met ({500 * mc / d:.1f}x to go)'}"
+                  f" (rk4 x {mr / mc:.2f}: {213 * mr / mc:.0f}x on the lead's idle 213x baseline)")
