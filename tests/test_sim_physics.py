@@ -46,18 +46,22 @@ def test_locked_joint_free_vibration_matches_modal_frequencies(mu):
 
 
 @pytest.mark.parametrize("gravity", [0.0, 9.81])
-def test_energy_conserved_without_damping_and_input(gravity):
+@pytest.mark.parametrize("integrator, substeps, bound", [("rk4", 10, 1e-6), ("etd", None, 1e-7)])
+def test_energy_conserved_without_damping_and_input(gravity, integrator, substeps, bound):
     # joint free, large motion with the link ringing; RK4 h = 1e-4 s (substeps=10): omega_max*h ~ 0.08,
-    # measured drift 2.4e-7 (the default free step, omega_max*h <= 0.1, h = 1.25e-4 s: 7.1e-7)
+    # measured drift 2.4e-7 (the default free step, omega_max*h <= 0.1, h = 1.25e-4 s: 7.1e-7);
+    # exponential scheme at its default step (1 sub-step, h = 1e-3 s; the modes are exact): 1.3e-9
+    # without and 8.3e-9 with gravity
     model = cantilever_model(3, payload=0.02, gravity=gravity)
     scen = Scenario(duration_s=10.0, reference=0.0, initial_theta_dot_rad_s=3.0,
                     initial_eta=(2e-3, 3e-4, 3e-5))
-    res = simulate(model, ConstantTorque(0.0), scen, method="reference", substeps=10)
+    res = simulate(model, ConstantTorque(0.0), scen, method="reference", substeps=substeps,
+                   integrator=integrator)
     assert np.ptp(res.eta[:, 0]) > 1e-3          # the link really vibrates
     if gravity:
         assert np.ptp(res.theta) > 2.0           # and swings through large angles
     drift = np.max(np.abs(res.energy - res.energy[0])) / abs(res.energy[0])
-    assert drift < 1e-6, drift
+    assert drift < bound, drift
 
 
 # truncation error of the static tip deflection, (w_sim - w_exact)/w_exact, measured (docs/simulator.md)

@@ -10,10 +10,11 @@ Per control sample k (period T, instants ``t_k = k T``):
 4. actuator: ``tau_applied = clamp(tau_cmd(k - d), +-peak_torque)`` (d = ``delay_samples``, commands
    before t_0 are 0), held constant over ``[t_k, t_k+1)`` (zero-order hold), as are the obstacle on/off
    state and the push forces;
-5. the plant is integrated over the period with fixed-step RK4: ``substeps_free`` steps (sized by the
-   modes) or, when an active obstacle is within reach (``near_contact``: ``side*s + 3 T |s_dot| + 1 mm
-   > 0`` with ``s`` the arc coordinate of the link relative to the stop), ``substeps`` steps sized by
-   the stiff contact spring as well (``omega_max h <= 0.1`` free, ``<= 0.2`` with the contact springs).
+5. the plant is integrated over the period (exponential ETD-RK4 by default, fixed-step RK4 with
+   ``integrator="rk4"``): ``substeps_free`` steps or, when an active obstacle is within reach
+   (``near_contact``: ``side*s + 3 T |s_dot| + 1 mm > 0`` with ``s`` the arc coordinate of the link
+   relative to the stop), ``substeps`` steps sized by the stiff contact spring as well (RK4: ``omega_max h <= 0.1`` free, ``<= 0.2`` with the contact
+   springs; exponential: docs/simulator.md, "Integration step").
 
 The reference loop (reference.py) calls the Python controller object and a CasADi plant-step function
 once per sample; the fast path (fast.py) and the compiled loop (compiled.py) run the same order in
@@ -53,10 +54,17 @@ def simulate(model, controller, scenario: Scenario, *, method: str = "auto",
         function called from Python (CasADi virtual machine without a compiler); "reference":
         Python loop; "auto": compiled when a compiler is present, else fast, else reference.
     substeps : int or (int, int), optional
-        RK4 steps per control period: one number for every period, or ``(free, contact)``; default
+        Integrator sub-steps per control period: one number for every period, or ``(free,
+        contact)``; default for "etd" :func:`fltune.sim.dynamics.etd_substeps` /
+        :func:`~fltune.sim.dynamics.etd_contact_substeps`, for "rk4"
         :func:`fltune.sim.dynamics.default_substeps` without / with the obstacles' springs.
     friction_velocity_rad_s : float, optional
         v_eps of the Coulomb regularisation ``F_c tanh(theta_dot/v_eps)``.
+    integrator : {"etd", "rk4"}
+        "etd" (default): exponential Krogstad ETD-RK4 with the plant linearised at q = 0 exact
+        (fltune.sim.exponential), RK4 pieces in sub-steps with an event (contact onset or
+        separation, friction knee, envelope limit); "rk4": the fixed-step RK4 of earlier versions
+        (docs/simulator.md, "Integration step").
 
     Returns
     -------
