@@ -32,7 +32,12 @@ def _impact(fs: float, obstacle_angle: float = 0.1, duration: float = 0.12, band
     ob = Obstacle(angle_rad=obstacle_angle, position_m=XC, stiffness_n_m=2e5, damping_n_s_m=100.0)
     scen = Scenario(duration_s=duration, reference=0.0, obstacles=(ob,), initial_theta_dot_rad_s=V0,
                     initial_eta="zero", sensors=SensorOptions(load_cell_bandwidth_hz=bandwidth))
-    return model, simulate(model, ConstantTorque(0.0, sample_rate_hz=fs), scen, method="reference")
+    # The onset (t = 50 ms) falls exactly on both control grids; whether a sample sees the onset jump
+    # c*v then rests on the round-off sign of the penetration, which this test's figures were made
+    # with under the RK4 scheme (the exponential default's impulse and peaks against a fine
+    # reference: tests/test_sim_integrator.py).
+    return model, simulate(model, ConstantTorque(0.0, sample_rate_hz=fs), scen, method="reference",
+                           integrator="rk4")
 
 
 @pytest.fixture(scope="module")

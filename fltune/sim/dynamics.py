@@ -32,9 +32,13 @@ offset from the tip, modes above n, gear backlash and compliance, motor electric
 
 Modal integrals use Gauss-Legendre quadrature of ``Mode.shape`` on [0, L] (64 nodes).
 
-Integration: fixed-step RK4 with torque, obstacle presence and push forces held over the control
-period; with ``split_onset`` (the contact step size) a step in which an obstacle is predicted to be
-touched is split at the linearly predicted onset (docs/simulator.md, "Integration step").
+Integration (``integrator``), torque, obstacle presence and push forces held over the control period:
+"rk4", fixed-step RK4; with ``split_onset`` (the contact step size) a step in which an obstacle is
+predicted to be touched is split at the linearly predicted onset. "etd", Krogstad's ETD-RK4 with the
+plant linearised at q = 0 exact (:mod:`fltune.sim.exponential`; its matrices in the environment
+vector ``e`` after :func:`env_params`' entries, one block per plant (``exp_slot``: 0 free, 1
+contact)), and ``split_pieces`` RK4 sub-steps of the "rk4" scheme in a sub-step with an event
+(docs/simulator.md, "Integration step").
 """
 
 from __future__ import annotations
@@ -644,8 +648,6 @@ class Plant:
         predicted contact onset or separation, the drive speed crossing the friction knee, the
         current loop carrying the torque across an envelope limit (:meth:`_events`)."""
         etd = self._etd_substeps(ca, None, args, h, with_maxima, nxl)
-        if self.split_pieces <= 1:
-            return etd
         rk = build_plant(self.n, self.n_obs, self.n_push, self.sample_period_s,
                          self.substeps * self.split_pieces, split_onset=self.split_onset,
                          effects=self.effects)

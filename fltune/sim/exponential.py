@@ -46,8 +46,8 @@ class ExpLayout:
     ``[F_f, F_f', J]`` follows (``nxl = nx + 3``); the augmented columns ``tau`` (``nxl``) and ``1``
     (``nxl + 1``). ``acc``: rows of ``N`` from the plant (generalised accelerations, the motor's with
     backlash); ``lcn``: rows of ``N`` of the load cell (``F_f'`` and ``J``, the force).
+    Built by :func:`exp_layout`.
     """
-
 
 
 def exp_layout(n: int, effects, n_obs: int) -> ExpLayout:
