@@ -46,18 +46,22 @@ def test_locked_joint_free_vibration_matches_modal_frequencies(mu):
 
 
 @pytest.mark.parametrize("gravity", [0.0, 9.81])
-def test_energy_conserved_without_damping_and_input(gravity):
+@pytest.mark.parametrize("integrator, substeps, bound", [("rk4", 10, 1e-6), ("etd", None, 1e-7)])
+def test_energy_conserved_without_damping_and_input(gravity, integrator, substeps, bound):
     # joint free, large motion with the link ringing; RK4 h = 1e-4 s (substeps=10): omega_max*h ~ 0.08,
-    # measured drift 2.4e-7 (the default free step, omega_max*h <= 0.1, h = 1.25e-4 s: 7.1e-7)
+    # measured drift 2.4e-7 (the default free step, omega_max*h <= 0.1, h = 1.25e-4 s: 7.1e-7);
+    # exponential scheme at its default step (1 sub-step, h = 1e-3 s; the modes are exact): 1.3e-9
+    # without and 8.3e-9 with gravity
     model = cantilever_model(3, payload=0.02, gravity=gravity)
     scen = Scenario(duration_s=10.0, reference=0.0, initial_theta_dot_rad_s=3.0,
                     initial_eta=(2e-3, 3e-4, 3e-5))
-    res = simulate(model, ConstantTorque(0.0), scen, method="reference", substeps=10)
+    res = simulate(model, ConstantTorque(0.0), scen, method="reference", substeps=substeps,
+                   integrator=integrator)
     assert np.ptp(res.eta[:, 0]) > 1e-3          # the link really vibrates
     if gravity:
         assert np.ptp(res.theta) > 2.0           # and swings through large angles
     drift = np.max(np.abs(res.energy - res.energy[0])) / abs(res.energy[0])
-    assert drift < 1e-6, drift
+    assert drift < bound, drift
 
 
 # truncation error of the static tip deflection, (w_sim - w_exact)/w_exact, measured (docs/simulator.md)
@@ -135,25 +139,28 @@ def test_obstacle_behind_the_link_blocks_decreasing_angle():
     assert abs(res.tip_angle[k] + 0.3) < 1e-4 and res.contact_force.min() >= 0
 
 
-def test_halving_the_step_changes_results_below_tolerance():
+@pytest.mark.parametrize("integrator, tol_contact, tol_imp", [("rk4", 1e-5, 1e-3), ("etd", 2e-5, 3e-3)])
+def test_halving_the_step_changes_results_below_tolerance(integrator, tol_contact, tol_imp):
     # stated tolerances (docs/simulator.md), default step vs half step, PD closed loop:
-    # free motion with friction: theta 5e-6 rad (measured 1.0e-6), tip 1e-5 m (4.9e-7); through
-    # repeated impacts on the stop (RK4 steps split at the predicted contact onset): theta 1e-5 rad
-    # (1.5e-6), tip 2e-5 m (3.3e-6), contact impulse 1e-3 relative (5.2e-5).
-    for obstacles, tol_theta in (((), 5e-6), ((Obstacle(0.4, 0.5, 0.0, 1.2),), 1e-5)):
+    # free motion with friction: theta 5e-6 rad (measured rk4 1.0e-6, etd 3.8e-8), tip 1e-5 m
+    # (4.9e-7); through repeated impacts on the stop (RK4 steps split at the predicted contact
+    # onset): theta 1e-5 rad for rk4 (1.5e-6), 2e-5 for etd (1.04e-5: its contact step, 1/3 ms, is
+    # 5x RK4's), tip 2e-5 m (3.3e-6), the sum of the sampled contact forces 1e-3 relative for rk4
+    # (5.2e-5), 3e-3 for etd (1.3e-3).
+    for obstacles, tol_theta in (((), 5e-6), ((Obstacle(0.4, 0.5, 0.0, 1.2),), tol_contact)):
         model = cantilever_model(3, payload=0.02, zeta=0.01, viscous=0.01, coulomb=0.02)
         ctrl = lambda: PDStandin(kp=20, kd=1.0, limit=2.0, gc=model.rigid.gravity_torque_nm)
         scen = Scenario(duration_s=2.0, reference=lambda t: 0.6 if t > 0.1 else 0.0,
                         obstacles=obstacles)
-        a = simulate(model, ctrl(), scen, method="reference")
-        b = simulate(model, ctrl(), scen, method="reference",
+        a = simulate(model, ctrl(), scen, method="reference", integrator=integrator)
+        b = simulate(model, ctrl(), scen, method="reference", integrator=integrator,
                      substeps=(2 * a.substeps_free, 2 * a.substeps))
         assert np.max(np.abs(a.theta - b.theta)) < tol_theta
         assert np.max(np.abs(a.tip_y - b.tip_y)) < 2 * tol_theta
         if obstacles:
             imp_a, imp_b = a.contact_force.sum(), b.contact_force.sum()
             assert imp_a > 1000.0                      # > 1 N s: it pressed on the stop
-            assert abs(imp_a / imp_b - 1) < 1e-3
+            assert abs(imp_a / imp_b - 1) < tol_imp
         else:
             assert np.max(np.abs(a.strain_true - b.strain_true)) < 1e-7
 

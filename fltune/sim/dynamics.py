@@ -32,9 +32,13 @@ offset from the tip, modes above n, gear backlash and compliance, motor electric
 
 Modal integrals use Gauss-Legendre quadrature of ``Mode.shape`` on [0, L] (64 nodes).
 
-Integration: fixed-step RK4 with torque, obstacle presence and push forces held over the control
-period; with ``split_onset`` (the contact step size) a step in which an obstacle is predicted to be
-touched is split at the linearly predicted onset (docs/simulator.md, "Integration step").
+Integration (``integrator``), torque, obstacle presence and push forces held over the control period:
+"rk4", fixed-step RK4; with ``split_onset`` (the contact step size) a step in which an obstacle is
+predicted to be touched is split at the linearly predicted onset. "etd", Krogstad's ETD-RK4 with the
+plant linearised at q = 0 exact (:mod:`fltune.sim.exponential`; its matrices in the environment
+vector ``e`` after :func:`env_params`' entries, one block per plant (``exp_slot``: 0 free, 1
+contact)), and ``split_pieces`` RK4 sub-steps of the "rk4" scheme in a sub-step with an event
+(docs/simulator.md, "Integration step").
 """
 
 from __future__ import annotations
@@ -46,13 +50,28 @@ import numpy as np
 
 __all__ = [
     "PlantParams", "plant_params", "PlantLayout", "build_plant", "Plant", "env_params",
-    "default_substeps", "modal_integrals", "DEFAULT_FRICTION_VELOCITY_RAD_S", "LOAD_CELL_STATES",
+    "default_substeps", "etd_substeps", "etd_contact_substeps", "linear_omega_max", "INTEGRATORS", "modal_integrals", "DEFAULT_FRICTION_VELOCITY_RAD_S", "LOAD_CELL_STATES",
 ]
 
 #: Extra plant states when obstacles exist (appended to ``x``): the load cell's low-pass output
 #: ``F_f`` (N) and its rate (N/s), the impulse ``J = int F dt`` (N s), and two per-period maxima
 #: evaluated at every RK4 sub-step (raw ``F`` and ``F_f``, N; reset at the start of each period).
 LOAD_CELL_STATES = 5
+
+#: Integration schemes of :class:`Plant`: "etd" (exponential, linear part exact; fltune.sim.exponential)
+#: and "rk4" (the classical fixed-step RK4 of earlier versions).
+INTEGRATORS = ("etd", "rk4")
+
+#: ``rate h`` bound of the exponential integrator's remainder (:func:`etd_substeps`).
+ETD_OMEGA_H = 0.5
+#: ``omega_max h`` bound of the exponential integrator's contact step (:func:`etd_contact_substeps`).
+ETD_CONTACT_OMEGA_H = 1.0
+
+#: Friction knee of the exponential step (:class:`Plant`): a sub-step whose linearly predicted drive
+#: speed range reaches ``|w| < KNEE_BAND v_eps`` and moves by more than ``KNEE_FAST v_eps`` runs RK4
+#: pieces instead.
+KNEE_BAND = 3.0
+KNEE_FAST = 0.5
 
 #: Coulomb friction is regularised as ``F_c tanh(theta_dot / v_eps)``; v_eps default (rad/s). Raised
 #: automatically when the regularised slope F_c/v_eps would make the joint stiff for the step size.
@@ -236,16 +255,9 @@ def env_params(pp: PlantParams, obstacles, pushes, load_cell=(2.0 * math.pi * 30
     return np.concatenate(parts) if parts else np.zeros(0)
 
 
-def default_substeps(pp: PlantParams, sample_period_s: float, obstacles=(),
-                     omega_h: float = 0.2, load_cell_omega: float = 0.0) -> int:
-    """RK4 sub-steps per control period so that ``omega_max * h <= omega_h``.
-
-    ``omega_max`` is the highest natural frequency of the linearised plant at q = 0 with the joint free,
-    with every obstacle's contact spring added (so the stiff penalty contact is resolved too), and the
-    regularised Coulomb slope ``F_c/(v_eps m_rr0)`` and the load cell's ``load_cell_omega`` (rad/s,
-    its low-pass is integrated with the plant) counted as rates. Rounded up to the ladder
-    1, 2, 3, 4, 5, 6, 8, 10, 12, 15, 20, 25, 30, 40, ... (fewer distinct compiled structures).
-    """
+def linear_omega_max(pp: PlantParams, obstacles=()) -> float:
+    """Highest natural frequency (rad/s) of the plant linearised at q = 0, joint free, with every
+    obstacle's contact spring ``k g g^T`` (``g = [x_c, phi(x_c)]``) added."""
     n = pp.n
     mass = np.zeros((n + 1, n + 1))
     mass[0, 0] = pp.m_rr0
@@ -257,7 +269,54 @@ def default_substeps(pp: PlantParams, sample_period_s: float, obstacles=(),
         gvec = np.concatenate([[ob.position_m], pp.phi(ob.position_m)])
         k = k + ob.stiffness * np.outer(gvec, gvec)
     lam = np.linalg.eigvals(np.linalg.solve(mass, k)).real
-    w_max = math.sqrt(max(lam.max(), 0.0))
+    return math.sqrt(max(lam.max(), 0.0))
+
+
+def etd_contact_substeps(pp: PlantParams, sample_period_s: float, obstacles,
+                         omega_h: float = ETD_CONTACT_OMEGA_H) -> int:
+    """Contact-step sub-steps of the exponential integrator: at least :func:`etd_substeps`, and
+    ``omega_max h <= omega_h`` with the contact springs (the spring is exact inside the step, but the
+    per-period force maxima are taken at the sub-step ends and 3 interior points, and contact
+    bounces are shorter than a period)."""
+    m = max(1, int(math.ceil(sample_period_s * linear_omega_max(pp, obstacles) / omega_h)))
+    return _ladder(max(m, etd_substeps(pp, sample_period_s)))
+
+
+def etd_substeps(pp: PlantParams, sample_period_s: float, omega_h: float = ETD_OMEGA_H) -> int:
+    """Sub-steps per control period of the exponential integrator (``integrator="etd"``).
+
+    The linear part (modes, contact springs, current-loop, anti-alias and load-cell lags) is exact,
+    so only the remainder's rates count: the regularised friction slope ``F/(v_eps J)`` (Coulomb and
+    Stribeck levels), the joint viscous rate, the end-stop and gear springs (penalty springs switched
+    on by a state, not part of ``L``), each held to ``rate h <= omega_h``. Same ladder as
+    :func:`default_substeps`.
+    """
+    from .effects import bench_rate
+    f_level = max(pp.f_coul, pp.f_static if pp.effects.stribeck else 0.0)
+    j = pp.j_motor if pp.effects.backlash else pp.m_rr0
+    rate = max(f_level / (pp.v_eps * j) + pp.b_visc / j, bench_rate(pp, omega_h, lags=False), 1e-9)
+    return _ladder(max(1, int(math.ceil(sample_period_s * rate / omega_h))))
+
+
+def _ladder(m: int) -> int:
+    ladder = (1, 2, 3, 4, 5, 6, 8, 10, 12, 15, 20, 25, 30, 40, 50, 60, 80, 100)
+    for v in ladder:
+        if v >= m:
+            return v
+    return int(math.ceil(m / 25.0) * 25)
+
+
+def default_substeps(pp: PlantParams, sample_period_s: float, obstacles=(),
+                     omega_h: float = 0.2, load_cell_omega: float = 0.0) -> int:
+    """RK4 sub-steps per control period so that ``omega_max * h <= omega_h``.
+
+    ``omega_max`` is the highest natural frequency of the linearised plant at q = 0 with the joint free,
+    with every obstacle's contact spring added (so the stiff penalty contact is resolved too), and the
+    regularised Coulomb slope ``F_c/(v_eps m_rr0)`` and the load cell's ``load_cell_omega`` (rad/s,
+    its low-pass is integrated with the plant) counted as rates. Rounded up to the ladder
+    1, 2, 3, 4, 5, 6, 8, 10, 12, 15, 20, 25, 30, 40, ... (fewer distinct compiled structures).
+    """
+    w_max = linear_omega_max(pp, obstacles)
     rate = pp.f_coul / (pp.v_eps * pp.m_rr0) + pp.b_visc / pp.m_rr0 + float(np.max(pp.dmp, initial=0.0))
     from .effects import bench_rate
     w_max = max(w_max, rate, float(load_cell_omega), bench_rate(pp, omega_h), 1e-9)
@@ -298,9 +357,16 @@ class Plant:
     """
 
     def __init__(self, n: int, n_obs: int, n_push: int, sample_period_s: float, substeps: int,
-                 split_onset: bool = False, effects: PlantEffects | None = None):
+                 split_onset: bool = False, effects: PlantEffects | None = None,
+                 integrator: str = "rk4", exp_slot: int = 0, split_pieces: int = 1):
         import casadi as ca
         self.n, self.n_obs, self.n_push = n, n_obs, n_push
+        if integrator not in INTEGRATORS:
+            from fltune.errors import InputError
+            raise InputError(f"must be one of {', '.join(INTEGRATORS)}, got {integrator!r}",
+                             field="integrator")
+        self.integrator, self.exp_slot = integrator, int(exp_slot)
+        self.split_pieces = int(split_pieces)
         ef = self.effects = effects if effects is not None else PlantEffects()
         self.split_onset = bool(split_onset and n_obs)
         self.sample_period_s, self.substeps = float(sample_period_s), int(substeps)
@@ -315,7 +381,14 @@ class Plant:
         n_lc = LOAD_CELL_STATES if n_obs else 0
         self.nx = 2 * nq + ef.n_extra_states       # plant state incl. the bench-effect states
         self.nxa = self.nx + n_lc
-        e = ca.SX.sym("e", n_obs * (4 + n) + n_push * (1 + n) + (2 if n_obs else 0))
+        self.n_env = n_obs * (4 + n) + n_push * (1 + n) + (2 if n_obs else 0)
+        if integrator == "etd":
+            from .exponential import exp_layout
+            self.exp_layout = exp_layout(n, ef, n_obs)
+            n_e = self.n_env + 2 * self.exp_layout.block_size    # [env, free plant's, contact plant's]
+        else:
+            self.exp_layout, n_e = None, self.n_env
+        e = ca.SX.sym("e", n_e)
         tau = ca.SX.sym("tau")
         on = ca.SX.sym("on", n_obs)
         side = ca.SX.sym("side", n_obs)
@@ -414,7 +487,11 @@ class Plant:
             return ca.vertcat(x_end, ca.fmax(xk[nxl], f_end), ca.fmax(xk[nxl + 1], x_end[self.nx]))
 
         plain = ca.Function("rk4_plain", args, [with_maxima(rk4(xkl, h, on))])
-        if not self.split_onset:
+        self._f_lc, self._veps, self._pj = f, P["v_eps"], P
+        self._drive_index = 2 * nq + int(ef.current_loop) + 1 if ef.backlash else nq
+        if integrator == "etd":
+            self.substep = self._etd_substep(ca, args, h, with_maxima, nxl)
+        elif not self.split_onset:
             self.substep = plain
         else:
             # Contact onset inside the step: the damper makes the force jump to c*pen_rate at
@@ -475,6 +552,173 @@ class Plant:
         self._x, self._p, self._e = x, p, e
 
 
+    def _exp_data(self, ca, e, variant: int):
+        """Symbolic matrices of one variant (0 free, i + 1 obstacle i) of this plant's block."""
+        lay = self.exp_layout
+        off = self.n_env + self.exp_slot * lay.block_size
+        if variant:
+            off += lay.free_size + (variant - 1) * lay.contact_size
+        nc, ncc, r, nl, nn = lay.nx, len(lay.cc), len(lay.acc), len(lay.lc), len(lay.lcn)
+        out, pos = {}, [off]
+
+        def take(name, a, b):
+            out[name] = ca.reshape(e[pos[0]:pos[0] + a * b], a, b)
+            pos[0] += a * b
+        take("E2", nc, ncc)
+        take("E", nc, ncc)
+        for nm in ("P1", "P2", "Q1", "Q2", "F1", "F2", "F3"):
+            take(nm, nc, r)
+        take("Ell", nl, nl)
+        for nm in ("F1l", "F2l", "F3l"):
+            take(nm, nl, nn)
+        take("Lacc", r, ncc)
+        if variant:
+            take("Elc", nl, ncc)
+            for nm in ("F1la", "F2la", "F3la"):
+                take(nm, nl, r)
+            take("flin", 1, ncc)
+            from .exponential import INTERIOR
+            for j in range(len(INTERIOR)):
+                take(f"R{j}", 2, ncc)
+                take(f"T{j}", 2, r)
+        return out
+
+    def _etd_variant(self, ca, args, h, with_maxima, nxl, variant: int):
+        """One exponential (Krogstad ETD-RK4) step of length h with the linear part of ``variant``."""
+        from .exponential import INTERIOR
+        xk, tau, on, side, fpush, p, e = args
+        lay, n, nx = self.exp_layout, self.n, self.nx
+        D = self._exp_data(ca, e, variant)
+        acc = lay.acc
+        sd = side[variant - 1] if variant else None
+        if self.n_obs:
+            o_lc = self.n_obs * (4 + n) + self.n_push * (1 + n)
+            w2 = e[o_lc] ** 2
+
+        def N(xc_):
+            """Remainder rows: accelerations (plant) and, with obstacles, [F_f'', J'] (load cell)."""
+            xcc = ca.vertcat(xc_, tau, 1.0)
+            fx = self.ode(xc_, tau, on, side, fpush, p, e)
+            nu_a = ca.vertcat(*[fx[i] for i in acc]) - ca.mtimes(D["Lacc"], xcc)
+            if not self.n_obs:
+                return nu_a, None
+            dF = self.total_contact(xc_, on, side, p, e)
+            if variant:
+                dF = dF - sd * ca.mtimes(D["flin"], xcc)
+            return nu_a, ca.vertcat(w2 * dF, dF)
+
+        x0 = xk[:nx]
+        x0cc = ca.vertcat(x0, tau, 1.0)
+        n1, l1 = N(x0)
+        e2x = ca.mtimes(D["E2"], x0cc)
+        ex = ca.mtimes(D["E"], x0cc)
+        a = e2x + ca.mtimes(D["P1"], n1)
+        na_, la = N(a)
+        b = a + ca.mtimes(D["P2"], na_ - n1)
+        nb, lb = N(b)
+        c = ex + ca.mtimes(D["Q1"], n1) + ca.mtimes(D["Q2"], nb - n1)
+        nc_, lc_ = N(c)
+        x_core = ex + ca.mtimes(D["F1"], n1) + ca.mtimes(D["F2"], na_ + nb) + ca.mtimes(D["F3"], nc_)
+        if not self.n_obs:
+            return with_maxima(x_core)
+        xl0 = xk[nx:nxl]
+        x_lc = ca.mtimes(D["Ell"], xl0) + ca.mtimes(D["F1l"], l1) + ca.mtimes(D["F2l"], la + lb) \
+            + ca.mtimes(D["F3l"], lc_)
+        f_int = None
+        if variant:
+            x_lc = x_lc + sd * (ca.mtimes(D["Elc"], x0cc) + ca.mtimes(D["F1la"], n1)
+                                + ca.mtimes(D["F2la"], na_ + nb) + ca.mtimes(D["F3la"], nc_))
+            o = (variant - 1) * (4 + n)
+            alpha, xc, k, cd = e[o], e[o + 1], e[o + 2], e[o + 3]
+            f_int = ca.SX(0.0)
+            for j in range(len(INTERIOR)):    # contact force inside the step (per-period maxima)
+                s_ = ca.mtimes(D[f"R{j}"], x0cc) + ca.mtimes(D[f"T{j}"], n1)
+                pen, rate = sd * (s_[0] - xc * alpha), sd * s_[1]
+                fj = on[variant - 1] * ca.if_else(pen > 0, ca.fmax(0, k * pen + cd * rate), 0)
+                f_int = ca.fmax(f_int, fj)
+        return with_maxima(ca.vertcat(x_core, x_lc), f_int)
+
+    def _etd_substeps(self, ca, f, args, h, with_maxima, nxl):
+        """The exponential sub-step: the contact variant of the first obstacle in contact at the
+        sub-step start (short-circuit switch), else the free variant."""
+        free = ca.Function("etd_free", args, [self._etd_variant(ca, args, h, with_maxima, nxl, 0)])
+        xk, tau, on, side, fpush, p, e = args
+        n, nq = self.n, self.n + 1
+        am = [ca.MX.sym(f"a{j}", a.sparsity()) for j, a in enumerate(args)]
+        out = free(*am)
+        for i in reversed(range(self.n_obs)):
+            o = i * (4 + n)
+            alpha, xc, phic = e[o], e[o + 1], e[o + 4:o + 4 + n]
+            pen = side[i] * (xc * xk[0] + ca.dot(phic, xk[1:nq]) - xc * alpha)
+            inc = ca.Function(f"in_contact{i}", args, [ca.logic_and(on[i] > 0, pen > 0)])
+            var = ca.Function(f"etd_contact{i}", args,
+                              [self._etd_variant(ca, args, h, with_maxima, nxl, i + 1)])
+            out = ca.if_else(inc(*am), var(*am), out, True)
+        return ca.Function("etd", am, [out])
+
+    def _etd_substep(self, ca, args, h, with_maxima, nxl):
+        """Exponential sub-step, or ``split_pieces`` sub-steps of the RK4 scheme (with its onset
+        split) where the remainder changes within the step faster than the step resolves: a
+        predicted contact onset or separation, the drive speed crossing the friction knee, the
+        current loop carrying the torque across an envelope limit (:meth:`_events`)."""
+        etd = self._etd_substeps(ca, None, args, h, with_maxima, nxl)
+        rk = build_plant(self.n, self.n_obs, self.n_push, self.sample_period_s,
+                         self.substeps * self.split_pieces, split_onset=self.split_onset,
+                         effects=self.effects)
+        self.rk4_plant = rk
+        am = [ca.MX.sym(f"a{j}", a.sparsity()) for j, a in enumerate(args)]
+        xm = am[0]
+        e_rk = am[6][:self.n_env]
+        for _ in range(self.split_pieces):
+            xm = rk.substep(xm, am[1], am[2], am[3], am[4], am[5], e_rk)
+        pieces = ca.Function("rk4_pieces", am, [xm])
+        ev = ca.Function("events", args, [self._events(ca, args, h)])
+        return ca.Function("etd_or_rk4", am, [ca.if_else(ev(*am), pieces(*am), etd(*am), True)])
+
+    def _events(self, ca, args, h):
+        """True where the sub-step [0, h] holds an event the exponential step resolves poorly."""
+        xk, tau, on, side, fpush, p, e = args
+        n, nq = self.n, self.n + 1
+        xdot = self.ode(xk[:self.nx], tau, on, side, fpush, p, e)
+        iw = self._drive_index
+        w0, acc_w = xk[iw], xdot[iw]
+        if self.effects.current_loop:   # the acceleration once the current loop has followed
+            j_drive = self._pj["j_motor"] if self.effects.backlash else self._pj["m_rr0"]
+            acc_2 = acc_w + (tau - xk[2 * nq]) / j_drive
+        else:
+            acc_2 = acc_w
+        w1, w2 = w0 + h * acc_w, w0 + h * acc_2
+        band = KNEE_BAND * self._veps
+        lo, hi = ca.fmin(w0, ca.fmin(w1, w2)), ca.fmax(w0, ca.fmax(w1, w2))
+        event = ca.logic_and(ca.logic_and(lo < band, hi > -band), (hi - lo) > KNEE_FAST * self._veps)
+        if self.effects.envelope and self.effects.current_loop:
+            from .actuator import torque_limits
+            tlo, thi = torque_limits(w0, self._pj["tau_peak"], self._pj["tau_stall"], self._pj["omega_0"])
+            tm = xk[2 * nq]
+            event = ca.logic_or(event, ca.logic_or((tm - thi) * (tau - thi) < 0, (tm - tlo) * (tau - tlo) < 0))
+        for i in range(self.n_obs):     # onset or separation predicted (linear / quadratic in t)
+            o = i * (4 + n)
+            alpha, xc, k, c, phic = e[o], e[o + 1], e[o + 2], e[o + 3], e[o + 4:o + 4 + n]
+            pen = side[i] * (xc * xk[0] + ca.dot(phic, xk[1:nq]) - xc * alpha)
+            rate = side[i] * (xc * xk[nq] + ca.dot(phic, xk[nq + 1:2 * nq]))
+            acc = side[i] * (xc * xdot[nq] + ca.dot(phic, xdot[nq + 1:2 * nq]))
+            pen1 = pen + h * rate + 0.5 * h * h * acc
+            rate1 = rate + h * acc
+            onset = ca.logic_and(pen <= 0, ca.fmax(pen + h * rate, pen1) > 0)
+            f0 = k * pen + c * rate
+            sep = ca.logic_and(ca.logic_and(pen > 0, f0 > 0),
+                               ca.logic_or(pen1 <= 0, k * pen1 + c * rate1 <= 0))
+            event = ca.logic_or(event, ca.logic_and(on[i] > 0, ca.logic_or(onset, sep)))
+        return event
+
+    @staticmethod
+    def _rk4_expr(ca, f, x0, hh, on_seg, tau, side, fpush, p, e):
+        k1 = f(x0, tau, on_seg, side, fpush, p, e)
+        k2 = f(x0 + hh / 2 * k1, tau, on_seg, side, fpush, p, e)
+        k3 = f(x0 + hh / 2 * k2, tau, on_seg, side, fpush, p, e)
+        k4 = f(x0 + hh * k3, tau, on_seg, side, fpush, p, e)
+        return x0 + hh / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
     def step_call(self, x, tau, on, side, fpush, p, e):
         """``substeps`` calls of the RK4 step on MX arguments (one body in the generated C)."""
         if self.period_start is not None:
@@ -485,14 +729,17 @@ class Plant:
 
 
 def build_plant(n: int, n_obs: int, n_push: int, sample_period_s: float, substeps: int,
-                split_onset: bool = False, effects: PlantEffects | None = None) -> Plant:
+                split_onset: bool = False, effects: PlantEffects | None = None,
+                integrator: str = "rk4", exp_slot: int = 0, split_pieces: int = 1) -> Plant:
     """Build (or fetch from the in-process cache) the CasADi plant functions."""
     key = (n, n_obs, n_push, float(sample_period_s), int(substeps), bool(split_onset and n_obs))
-    if effects is not None and effects.any:
-        key = key + (effects,)
+    eff = effects if effects is not None and effects.any else None
+    key = key + (eff,)
+    if integrator != "rk4":
+        key = key + (integrator, int(exp_slot), int(split_pieces))
     pl = _CACHE.get(key)
     if pl is None:
-        pl = Plant(*key)
+        pl = Plant(*key[:7], *key[7:])
         _CACHE[key] = pl
     return pl
 
