@@ -125,36 +125,130 @@ def command(robot_file, out_dir, monte_carlo, jobs, seed, modes, strict, allow_u
     sys.exit(0 if passed else 1)
 
 
-def _designs(model, options: dict, progress):
+def _designs(model, options: dict, progress, background=None):
     """(adopted DesignResult, adopted name, the other set's params or None).
 
-    The recipe's gains are adopted unless ``--pid auto`` (or the file gives no controller.pid)."""
+    The recipe's gains are adopted unless ``--pid auto`` (or the file gives no controller.pid). With
+    ``background`` (a list), the other set is designed in a forked child beside the adopted one
+    (fltune.cli.tune_parallel) and the child is appended to the list."""
     from fltune.stages.design import design, design_parameters
 
     has_pid = model.robot.controller.pid is not None
     mode = options.get("pid") or ("keep" if has_pid else "auto")
     adopted_name = "recipe" if mode == "keep" else "fltune"
+    other_mode = "auto" if mode == "keep" else "keep"
+    what = f"{'fltune (auto)' if other_mode == 'auto' else 'recipe'} gains, for the side-by-side"
+    child = None
+    if has_pid and background is not None:
+        from fltune.cli.tune_parallel import Background
+        progress.line(f"design (other gains) ... ({what}; in parallel)")
+        child = Background(design_parameters, model, **{**options, "pid": other_mode})
+        background.append(child)
     with progress.step("design", f"{'recipe' if mode == 'keep' else 'fltune (auto)'} gains"):
         res = design(model, **{**options, "pid": mode})
     other = None
-    if has_pid:
-        other_mode = "auto" if mode == "keep" else "keep"
-        with progress.step("design (other gains)",
-                           f"{'fltune (auto)' if other_mode == 'auto' else 'recipe'} gains, for the side-by-side"):
+    if child is not None:
+        other = child.result()
+        progress.timings["design (other gains)"] = child.seconds
+        progress.line(f"design (other gains) done ({child.seconds:.1f} s, in parallel)")
+    elif has_pid:
+        with progress.step("design (other gains)", what):
             other = design_parameters(model, **{**options, "pid": other_mode})
     return res, adopted_name, other
+
+
+def _side_work(other, params, verify_kw: dict) -> dict:
+    """The forked child's share while the adopted set is verified: the other gains' nominal verify
+    (verdict line, passed) and the adopted set's design plots (the report's first figure group)."""
+    from fltune.stages.verify import run_verify
+    from fltune.stages.verify.report import figure_group
+    from fltune.tune_summary import NOMINAL_SCENARIOS
+    out: dict = {"verify": None, "verify_s": None}
+    if other is not None:
+        import time
+        t0 = time.perf_counter()
+        r = run_verify(other, scenarios=list(NOMINAL_SCENARIOS), monte_carlo=0, **verify_kw)
+        out["verify"], out["verify_s"] = (r.verdict, bool(r.passed)), time.perf_counter() - t0
+    out["design"] = figure_group("design", None, params)
+    return out
+
+
+def _figure_groups(result, params, groups) -> dict:
+    """``{group: figure_group(...)}`` (a forked child draws its half of the report)."""
+    from fltune.stages.verify.report import figure_group
+    return {g: figure_group(g, result, params) for g in groups}
+
+
+#: the report's figure groups the parent draws after the verdict; a child draws the others
+PARENT_GROUPS = ("free_motion", "collision", "corners")
+CHILD_GROUPS = ("human_push", "robustness", "sensitivity")
+
+
+def _verify_parallel(params, other, verify_kw: dict, report_dir, progress, background: list, *,
+                     monte_carlo, adopted, runtime, sensitivity):
+    """The adopted verify with the other gains' verify and the design plots beside it, then the report
+    drawn on both cores. Returns (result, (other verdict line, other passed) or None)."""
+    from fltune.cli.tune_parallel import Background, shared_map
+    from fltune.stages.verify import run_verify
+    from fltune.stages.verify.report import figure_group, write_report
+
+    if other is not None:
+        progress.line(f"verify (other gains) ... ({'fltune' if adopted == 'recipe' else 'recipe'} gains, "
+                      "nominal scenarios only; in parallel)")
+    side = Background(_side_work, other, params, verify_kw)
+    background.append(side)
+    with progress.step("verify", f"{adopted} gains; {monte_carlo} Monte Carlo samples"):
+        result = run_verify(params, monte_carlo=monte_carlo, progress=progress, runtime=runtime,
+                            sensitivity=sensitivity, _map=shared_map, **verify_kw)
+    with progress.step("report", "figures on both cores"):
+        half = Background(_figure_groups, result, params, CHILD_GROUPS)
+        background.append(half)
+        rendered = {g: figure_group(g, result, params) for g in PARENT_GROUPS}
+        rendered.update(half.result())
+        side_out = side.result()
+        rendered["design"] = side_out["design"]
+        result.report_files = write_report(result, report_dir, rendered=rendered)
+    if other is not None:
+        progress.timings["verify (other gains)"] = side_out["verify_s"]
+        progress.line(f"verify (other gains) done ({side_out['verify_s']:.1f} s, in parallel)")
+    return result, side_out["verify"]
 
 
 def _run(path, out, stage, progress, overrides, *, as_json, monte_carlo, jobs, seed, modes,
          allow_unverified, time_scale, scheduler, plots, design_options, runtime="python",
          sensitivity=True) -> bool:
-    """The pipeline into ``stage``; prints the summary; returns whether verify passed."""
+    """The pipeline into ``stage``; prints the summary; returns whether verify passed.
+
+    On both cores when fork is available (fltune.cli.tune_parallel; ``FLTUNE_TUNE_PARALLEL=0``: the
+    serial route), with the same numbers either way."""
+    from fltune.cli.tune_parallel import parallel_enabled
+    from fltune.model import build_model
+    from fltune.robot import load_robot
+
+    with progress.step("identify"):
+        robot = load_robot(path)
+        model = build_model(robot, n_modes=modes)
+    progress.line(f"{robot.name or path.name} ({path})")
+    parallel = parallel_enabled(jobs, scheduler)
+    background: list = []           # forked children (fltune.cli.tune_parallel), stopped on failure
+    try:
+        return _pipeline(path, out, stage, progress, overrides, robot, model, background if parallel else None,
+                         as_json=as_json, monte_carlo=monte_carlo, jobs=jobs, seed=seed,
+                         allow_unverified=allow_unverified, time_scale=time_scale, scheduler=scheduler,
+                         plots=plots, design_options=design_options, runtime=runtime, sensitivity=sensitivity)
+    finally:
+        for child in background:
+            child.cancel()
+
+
+def _pipeline(path, out, stage, progress, overrides, robot, model, background, *, as_json, monte_carlo, jobs,
+              seed, allow_unverified, time_scale, scheduler, plots, design_options, runtime, sensitivity) -> bool:
+    """design -> verify -> export -> summary (``background``: a list for forked children, or None for
+    the serial route)."""
     from fltune.cli.verify import write_record
     from fltune.stages.design.compare import GainComparison
     from fltune.fileio import atomic_write_text, dump_json, dump_yaml
-    from fltune.model import build_model
     from fltune.params import validate_params
-    from fltune.robot import load_robot
     from fltune.scale.engine import use_scheduler
     from fltune.tune_summary import (NOMINAL_SCENARIOS, gains_table, nominal_checks_of, summary_text,
                                      tune_summary)
@@ -162,11 +256,7 @@ def _run(path, out, stage, progress, overrides, *, as_json, monte_carlo, jobs, s
     from fltune.stages.verify.checks import verdict_line
     from fltune.stages.verify.record import RECORD_FILE, sha256_hex
 
-    with progress.step("identify"):
-        robot = load_robot(path)
-        model = build_model(robot, n_modes=modes)
-    progress.line(f"{robot.name or path.name} ({path})")
-    res, adopted, other = _designs(model, design_options, progress)
+    res, adopted, other = _designs(model, design_options, progress, background)
     params = res.params
     validate_params(params, source=f"{out / 'params.yaml'} (designed)")
     atomic_write_text(stage / "model.yaml", dump_yaml(model.to_dict()))
@@ -177,16 +267,24 @@ def _run(path, out, stage, progress, overrides, *, as_json, monte_carlo, jobs, s
         with progress.step("design plots"):
             write_plots(res, stage / "design")
     verify_kw = dict(seed=seed, time_scale=time_scale, requirements=overrides, jobs=jobs)
-    with use_scheduler(scheduler):
-        with progress.step("verify", f"{adopted} gains; {monte_carlo} Monte Carlo samples"):
-            result = run_verify(params, monte_carlo=monte_carlo, report_dir=stage / "verify",
-                                progress=progress, runtime=runtime, sensitivity=sensitivity, **verify_kw)
-        other_result = None
-        if other is not None:
-            with progress.step("verify (other gains)", f"{'fltune' if adopted == 'recipe' else 'recipe'} "
-                                                       "gains, nominal scenarios only"):
-                other_result = run_verify(other, scenarios=list(NOMINAL_SCENARIOS), monte_carlo=0,
-                                          progress=progress, **verify_kw)
+    other_verdict = None            # (verdict line, passed) of the other gains' nominal verify
+    if background is not None:
+        result, other_verdict = _verify_parallel(params, other, verify_kw, stage / "verify", progress,
+                                                 background, monte_carlo=monte_carlo, adopted=adopted,
+                                                 runtime=runtime, sensitivity=sensitivity)
+    else:
+        shared: dict = {}           # simulations of equal content run once over both verifies
+        with use_scheduler(scheduler):
+            with progress.step("verify", f"{adopted} gains; {monte_carlo} Monte Carlo samples"):
+                result = run_verify(params, monte_carlo=monte_carlo, report_dir=stage / "verify",
+                                    progress=progress, runtime=runtime, sensitivity=sensitivity,
+                                    _sim_cache=shared, **verify_kw)
+            if other is not None:
+                with progress.step("verify (other gains)", f"{'fltune' if adopted == 'recipe' else 'recipe'} "
+                                                           "gains, nominal scenarios only"):
+                    r2 = run_verify(other, scenarios=list(NOMINAL_SCENARIOS), monte_carlo=0,
+                                    progress=progress, _sim_cache=shared, **verify_kw)
+                other_verdict = (r2.verdict, bool(r2.passed))
     with progress.step("export"):
         record, record_bytes = write_record(result, sha256_hex(params_bytes), params_file="params.yaml",
                                             overrides=overrides, record_path=stage / RECORD_FILE,
@@ -199,7 +297,7 @@ def _run(path, out, stage, progress, overrides, *, as_json, monte_carlo, jobs, s
         sides = {adopted: (params, verdict_line(nominal), verdict_line(result.checks, result.passed),
                            all(c.passed for c in nominal)),
                  ("fltune" if adopted == "recipe" else "recipe"):
-                     (other, other_result.verdict, None, other_result.passed)}
+                     (other, other_verdict[0], None, other_verdict[1])}
         cmp = GainComparison(recipe=sides["recipe"][0], fltune=sides["fltune"][0])
         comparison = cmp.to_dict({k: v[3] for k, v in sides.items()})
         for k, (_, nominal_line, full_line, _) in sides.items():

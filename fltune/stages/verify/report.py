@@ -21,7 +21,7 @@ from pathlib import Path
 
 from .report_tables import COMPARISON_COLUMNS, check_groups_of, fmt as _fmt  # noqa: F401 (re-exported)
 
-__all__ = ["write_report", "render_html", "make_plots", "report_figures", "COMPARISON_COLUMNS",
+__all__ = ["write_report", "render_html", "make_plots", "report_figures", "figure_group", "FIGURE_GROUPS", "COMPARISON_COLUMNS",
            "check_groups_of", "robust_requirement_rows", "ROBUST_REQUIREMENT_CHECKS", "DESIGN_CAPTIONS"]
 
 #: PNG resolution of the report's figures, dots per inch
@@ -76,9 +76,61 @@ def _docs_links(report_dir) -> dict:
     return out
 
 
-def report_figures(result, params: dict | None = None, design_result=None) -> tuple[list[dict], str]:
+#: the report's figure groups in order: the design plots, the verify groups
+#: (fltune.stages.verify.report_plots.VERIFY_GROUPS), the sensitivity study
+FIGURE_GROUPS = ("design", "free_motion", "collision", "human_push", "robustness", "corners", "sensitivity")
+
+
+def figure_group(group: str, result, params: dict | None = None, design_result=None) -> tuple[list[dict], str]:
+    """The rendered figures of one group of :data:`FIGURE_GROUPS` (PNG bytes, unnumbered) and, for
+    ``"design"``, the note why the design plots are left out ("" otherwise).
+
+    Each group depends on ``result`` and ``params`` only, so groups can be drawn in separate
+    processes and put together by :func:`report_figures` (``fltune tune`` does).
+    """
+    from fltune.plotting import png_bytes
+
+    params = params if params is not None else getattr(result, "params", None)
+    figs: list[dict] = []
+    if group == "design":
+        from .report_design import design_pngs
+        dp, note = design_pngs(params, design_result, dpi=DPI)
+        for name, png in dp.items():
+            title, cap, chk = DESIGN_CAPTIONS.get(name, (name, "Design plot.", []))
+            figs.append({"name": f"design_{name}", "png": png, "title": title, "caption": cap, "checks": chk,
+                         "section": "Design of the judged parameter set"})
+        return figs, note
+    if group == "sensitivity":
+        sens = getattr(result, "sensitivity", None)
+        if sens:
+            try:
+                from .sensitivity import tornado_figure
+            except ImportError:
+                tornado_figure = None
+            if tornado_figure is not None:
+                figs.append({"name": "sensitivity_tornado.png", "png": png_bytes(tornado_figure(sens), dpi=DPI),
+                             "title": "Sensitivity: which parameter moves each check's margin",
+                             "caption": "Per check, the range of its margin over each parameter's sweep (widest on "
+                                        "top); left of zero the check fails. 'flips at' names the value where it "
+                                        "changes verdict.", "checks": [], "section": "Sensitivity"})
+        return figs, ""
+    from .report_plots import verify_group_figures
+    for f in verify_group_figures(result, params, group):
+        figs.append({"name": f.name, "png": png_bytes(f.fig, dpi=DPI), "title": f.title, "caption": f.caption,
+                     "checks": list(f.checks), "section": "Verification"})
+    return figs, ""
+
+
+def report_figures(result, params: dict | None = None, design_result=None,
+                   rendered: dict | None = None) -> tuple[list[dict], str]:
     """Every figure of the report, numbered in order: the design plots, then the verify figures, then
     the sensitivity study when the result carries one.
+
+    Parameters
+    ----------
+    rendered : dict, optional
+        group -> :func:`figure_group`'s ``(figures, note)`` already drawn (elsewhere); the other groups
+        are drawn here.
 
     Returns
     -------
@@ -86,33 +138,12 @@ def report_figures(result, params: dict | None = None, design_result=None) -> tu
         ``figures``: dicts ``name``, ``png`` (bytes), ``number``, ``title``, ``caption``, ``checks``,
         ``section``; ``note``: why the design plots are left out ("" when they are in).
     """
-    from fltune.plotting import png_bytes
-
-    from .report_design import design_pngs
-    from .report_plots import verify_figures
-
     figs: list[dict] = []
-    params = params if params is not None else getattr(result, "params", None)
-    dp, note = design_pngs(params, design_result, dpi=DPI)
-    for name, png in dp.items():
-        title, cap, chk = DESIGN_CAPTIONS.get(name, (name, "Design plot.", []))
-        figs.append({"name": f"design_{name}", "png": png, "title": title, "caption": cap, "checks": chk,
-                     "section": "Design of the judged parameter set"})
-    for f in verify_figures(result, params):
-        figs.append({"name": f.name, "png": png_bytes(f.fig, dpi=DPI), "title": f.title, "caption": f.caption,
-                     "checks": list(f.checks), "section": "Verification"})
-    sens = getattr(result, "sensitivity", None)
-    if sens:
-        try:
-            from .sensitivity import tornado_figure
-        except ImportError:
-            tornado_figure = None
-        if tornado_figure is not None:
-            figs.append({"name": "sensitivity_tornado.png", "png": png_bytes(tornado_figure(sens), dpi=DPI),
-                         "title": "Sensitivity: which parameter moves each check's margin",
-                         "caption": "Per check, the range of its margin over each parameter's sweep (widest on "
-                                    "top); left of zero the check fails. 'flips at' names the value where it "
-                                    "changes verdict.", "checks": [], "section": "Sensitivity"})
+    note = ""
+    for g in FIGURE_GROUPS:
+        got, n = (rendered or {}).get(g) or figure_group(g, result, params, design_result)
+        figs += [dict(f) for f in got]
+        note = note or n
     for i, f in enumerate(figs, 1):
         f["number"] = i
     return figs, note
@@ -278,7 +309,8 @@ def robust_requirement_rows(result) -> list[dict]:
     return rows
 
 
-def write_report(result, report_dir, *, params: dict | None = None, design_result=None) -> list[Path]:
+def write_report(result, report_dir, *, params: dict | None = None, design_result=None,
+                 rendered: dict | None = None) -> list[Path]:
     """Write report.html, metrics.json and the PNG figures into ``report_dir``; return the paths.
 
     Parameters
@@ -289,13 +321,15 @@ def write_report(result, report_dir, *, params: dict | None = None, design_resul
         The judged parameter set (default ``result.params``, which :func:`run_verify` sets): the
         parameter table and the design plots, rebuilt from it (:mod:`fltune.stages.verify.report_design`).
     design_result : fltune.stages.design.DesignResult, optional
-        The design of this set when the caller has it (``fltune tune``): its plots are used as they are.
+        The design of this set when the caller has it: its plots are used as they are.
+    rendered : dict, optional
+        Figure groups already drawn (:func:`report_figures`).
     """
     from fltune.fileio import atomic_write_bytes, atomic_write_text, dump_json
     out = Path(report_dir)
     out.mkdir(parents=True, exist_ok=True)
     params = params if params is not None else getattr(result, "params", None)
-    figs, note = report_figures(result, params, design_result)
+    figs, note = report_figures(result, params, design_result, rendered)
     paths = []
     for f in figs:
         atomic_write_bytes(out / f["name"], f["png"])

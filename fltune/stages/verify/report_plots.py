@@ -18,7 +18,7 @@ import numpy as np
 
 from fltune.plotting import DESIGNED, LIMIT_COLOR, controller_label, controller_style, draw_order
 
-__all__ = ["ReportFigure", "verify_figures", "decimate", "decimate_reference", "detrended", "MAX_POINTS"]
+__all__ = ["ReportFigure", "verify_figures", "verify_group_figures", "VERIFY_GROUPS", "decimate", "decimate_reference", "detrended", "MAX_POINTS"]
 
 #: points per plotted line (min/max pairs over buckets: a figure 9 in wide at 90 dpi has ~800 columns)
 MAX_POINTS = 2000
@@ -590,11 +590,24 @@ def _corners(result, chk) -> list[ReportFigure]:
                          "that break the requirement.", [r[1].name for r in rows])]
 
 
+#: the verify figures in report order, by group (a group can be drawn in another process: tune)
+VERIFY_GROUPS = ("free_motion", "collision", "human_push", "robustness", "corners")
+
+
+def verify_group_figures(result, params: dict | None, group: str) -> list[ReportFigure]:
+    """The verify figures of one group of :data:`VERIFY_GROUPS` (in report order within the group)."""
+    import matplotlib
+    chk = _checks(result)
+    build = {"free_motion": lambda: _free_motion(result, params, chk),
+             "collision": lambda: _collision(result, params, chk),
+             "human_push": lambda: _human_push(result, params, chk),
+             "robustness": lambda: _robustness(result, chk),
+             "corners": lambda: _corners(result, chk)}[group]
+    with matplotlib.rc_context({"figure.max_open_warning": 0}):   # ~25 figures, closed by the caller
+        return build()
+
+
 def verify_figures(result, params: dict | None = None) -> list[ReportFigure]:
     """Every verify figure the result supports, in report order (free motion, collision, human push,
     robustness). ``params``: the judged set (torque limits, actuator); optional."""
-    import matplotlib
-    chk = _checks(result)
-    with matplotlib.rc_context({"figure.max_open_warning": 0}):   # ~25 figures, closed by the caller
-        return (_free_motion(result, params, chk) + _collision(result, params, chk)
-                + _human_push(result, params, chk) + _robustness(result, chk) + _corners(result, chk))
+    return [f for g in VERIFY_GROUPS for f in verify_group_figures(result, params, g)]

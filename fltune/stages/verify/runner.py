@@ -64,6 +64,7 @@ class VerifyResult:
     runtime_comparison: dict | None = None           # --runtime c: C run against the Python reference
     params: dict | None = field(default=None, repr=False, compare=False)  # the judged set (report); not serialised
     sensitivity: list | None = None                  # fltune.stages.verify.sensitivity (--sensitivity)
+    simulations: dict = field(default_factory=dict)  # {"tasks", "simulated"} (content-equal tasks share one); not serialised
 
     @property
     def verdict(self) -> str:
@@ -240,6 +241,93 @@ def _run_tasks(tasks: list[SimTask], jobs: int, progress: Callable | None) -> li
     return run_sim_tasks(execute_task, tasks, jobs, progress)
 
 
+#: perturbation keys that only label a run (which sample, which corner, which sweep point); the
+#: simulation (:func:`execute_task`) reads the physical keys only, so two tasks that differ in these
+#: alone are the same simulation
+LABEL_KEYS = frozenset({"kind", "index", "corner", "parameter"})
+
+
+def task_content_key(task: SimTask, memo: dict | None = None) -> bytes | None:
+    """SHA-256 of everything :func:`execute_task` reads from ``task``: the plant (the embedded model,
+    the perturbation's physical values), the controller (its variant's effective parameters, or the
+    whole set where the run reads more: a perturbed plant, robustness, the C runtime), the scenario
+    and the metric settings. Equal keys, equal results; None when something does not pickle (never
+    shared).
+
+    ``memo`` (per call of :func:`run_verify`) keeps the hashes of the parameter sets and scenario
+    specs by identity.
+    """
+    import hashlib
+    import pickle
+
+    from fltune.control import variant_params
+    from fltune.fileio import canonical_hash
+    memo = {} if memo is None else memo
+    try:
+        def once(tag, obj, fn):
+            k = (tag, id(obj))
+            if k not in memo:
+                memo[k] = (obj, fn(obj))
+            return memo[k][1]
+        pert = task.perturbation
+        whole = pert is not None or task.scenario == "robustness" or bool(task.runtime)
+        _, cp = _base(task.params)
+        p = cp.replace(**dict(task.run.overrides)) if task.run.overrides else cp
+        payload = (once("model", task.params, lambda q: canonical_hash(q["model"])),
+                   once("params", task.params, canonical_hash) if whole else None,
+                   task.scenario, task.run.key, task.run.controller, variant_params(task.run.controller, p),
+                   float(p.velocity_limit_rad_s), float(p.torque_limit_nm),
+                   once("spec", task.spec, lambda sp: hashlib.sha256(pickle.dumps(sp, protocol=5)).digest()),
+                   None if pert is None else tuple(sorted((k, v) for k, v in pert.items() if k not in LABEL_KEYS)),
+                   bool(task.keep_series), float(task.tip_band_m), float(task.band_rad),
+                   tuple(sorted((task.runtime or {}).items())))
+        return hashlib.sha256(pickle.dumps(payload, protocol=5)).digest()
+    except Exception:       # noqa: BLE001 - an unpicklable piece: run it, never share it
+        return None
+
+
+def _unique_tasks(tasks: list[SimTask], cache: dict | None) -> tuple[list[int], list[bytes | None]]:
+    """(indices of the tasks to simulate, content key of every task): the first task of each content
+    key that ``cache`` does not hold yet."""
+    memo: dict = {}
+    keys = [task_content_key(t, memo) for t in tasks]
+    seen: set = set()
+    run = []
+    for i, k in enumerate(keys):
+        if k is None or (k not in seen and (cache is None or k not in cache)):
+            run.append(i)
+        if k is not None:
+            seen.add(k)
+    return run, keys
+
+
+def _shared_result(r: dict, task: SimTask) -> dict:
+    """A result of the same simulation for ``task`` (its own labels; metrics copied, not aliased)."""
+    import copy
+    out = copy.deepcopy({k: v for k, v in r.items() if k != "series"})
+    if "series" in r:
+        out["series"] = r["series"]          # arrays are read-only in use: shared
+    out.update(scenario=task.scenario, key=task.run.key, perturbation=task.perturbation)
+    return out
+
+
+def _run_unique(tasks: list[SimTask], jobs: int, progress: Callable | None, run: list[int],
+                keys: list, cache: dict | None, _map: Callable | None = None) -> list[dict]:
+    """Results of every task in order, simulating only ``run`` (:func:`_unique_tasks`); a task of the
+    same content key reuses the result (of this call, or of ``cache``, which it fills). ``_map(fn,
+    tasks, progress)``: runs the simulations instead of the engine (tune's two cores)."""
+    todo = [tasks[i] for i in run]
+    done = dict(zip(run, _map(execute_task, todo, progress) if _map is not None
+                    else _run_tasks(todo, jobs, progress)))
+    by_key = dict(cache) if cache is not None else {}
+    for i in run:
+        if keys[i] is not None:
+            by_key.setdefault(keys[i], done[i])
+            if cache is not None:
+                cache.setdefault(keys[i], done[i])
+    return [done[i] if i in done else _shared_result(by_key[keys[i]], tasks[i]) for i in range(len(tasks))]
+
+
 # ------------------------------------------------------------------------------------ main entry
 def _plain_meta(meta: dict) -> dict:
     from fltune.fileio import to_plain
@@ -250,7 +338,8 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
                report_dir=None, progress: Callable | None = None, *, time_scale: float = 1.0,
                linear: bool = True, requirements: dict | None = None, runtime: str = "python",
                precision: str = "double", quantise_encoder: bool | None = None,
-               _task_runtime: dict | None = None, sensitivity: bool = False) -> VerifyResult:
+               _task_runtime: dict | None = None, sensitivity: bool = False, dedupe: bool = True,
+               _sim_cache: dict | None = None, _map: Callable | None = None) -> VerifyResult:
     """Verify a parameter set: linear checks, the paper's scenarios, robustness.
 
     Parameters
@@ -285,6 +374,15 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
         Override the scenarios' encoder quantisation (None: as defined by the scenarios).
     sensitivity : bool
         Run the one-at-a-time sensitivity study (fltune.stages.verify.sensitivity; default False).
+    dedupe : bool
+        Simulate each distinct (plant, controller, scenario) once (:func:`task_content_key`; default
+        True): a task equal in content to another reuses its result. False runs every task (the
+        previous route; the same numbers, tests/test_tune_speed.py).
+    _sim_cache : dict, optional
+        Content key -> result, shared between calls (``fltune tune``'s two verifies in one process).
+    _map : callable, optional
+        ``_map(execute_task, tasks, progress) -> results`` in task order, instead of the engine
+        (``fltune tune``: fltune.cli.tune_parallel.shared_map, both cores without spawned workers).
 
     Returns
     -------
@@ -372,8 +470,11 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
                                  _task_runtime))
 
     n_lin = 1 if linear else 0
+    # the same simulation once (sensitivity ends = robustness corners, ...): fltune.stages.verify.runner.LABEL_KEYS
+    run_idx, task_keys = (_unique_tasks(tasks, _sim_cache) if dedupe
+                          else (list(range(len(tasks))), [None] * len(tasks)))
     if progress:
-        progress(total=len(tasks) + n_lin)
+        progress(total=len(run_idx) + n_lin)
     checks: list[Check] = []
     lin_info: dict = {}
     if linear:
@@ -385,7 +486,8 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
         if progress:
             progress(1, "linear")
 
-    results = _run_tasks(tasks, int(jobs), progress)
+    results = _run_unique(tasks, int(jobs), progress, run_idx, task_keys, _sim_cache if dedupe else None,
+                          _map)
 
     scen_out: dict[str, dict] = {}
     series: dict = {}
@@ -441,6 +543,7 @@ def run_verify(params: dict, scenarios=None, monte_carlo: int = 0, jobs: int = 1
     result = VerifyResult(all_passed(checks), checks, scen_out, lin_info, comparison, req, definitions,
                           settings, warnings, series, params_meta)
     result.params = params
+    result.simulations = {"tasks": len(tasks), "simulated": len(run_idx)}
     if sensitivity:
         from .sensitivity import SWEEP_POINTS, sensitivity_study
         result.sensitivity = sensitivity_study(robot, sens_runs, req, FINAL_ERROR_LIMIT_RAD)
