@@ -158,3 +158,32 @@ def test_content_key_separates_what_changes_the_run():
         SimTask("robustness", spec.runs[0], spec, other_gains, c[1], False))
     assert task_content_key(base) != task_content_key(
         SimTask("robustness", spec.runs[0], spec, params, c[1], False, tip_band_m=0.003))
+
+
+def test_background_and_shared_map():
+    import threading
+    import time
+
+    from fltune.cli.tune_parallel import Background, shared_map, single_threaded
+    from fltune.errors import InputError
+
+    assert Background(lambda a, b=0: a * b, 6, b=7).result() == 42
+    bad = Background(lambda: (_ for _ in ()).throw(InputError("no", field="x")))
+    with pytest.raises(InputError, match="no"):
+        bad.result()
+    ticks = []
+
+    def slow_square(x):
+        time.sleep(0.002)
+        return x * x, os.getpid()
+    out = shared_map(slow_square, list(range(40)), lambda n, label: ticks.append(n))
+    assert [v for v, _ in out] == [x * x for x in range(40)] and sum(ticks) == 40
+    # a thread pool in this process: a design (Clarabel's pool) is then not forked
+    ev = threading.Event()
+    th = threading.Thread(target=ev.wait)
+    th.start()
+    try:
+        assert not single_threaded()
+    finally:
+        ev.set()
+        th.join()

@@ -23,7 +23,10 @@ When verify failed, NO export is written (a stale ``export/`` is removed) unless
 Default run time: about a minute on 2 cores (docs/verify.md, "fltune tune"): two designs, the four
 scenarios at full length with ``--monte-carlo 16`` samples, the second set's nominal scenarios,
 in-process (``--jobs 1``: a spawned worker pays several seconds of imports and CasADi set-up, which only
-pays off for large Monte Carlo runs).
+pays off for large Monte Carlo runs). With ``--jobs 1`` the work that does not wait for the adopted
+verify (the other gains' design and verify, the design plots, half of the report, half of the
+simulations) runs in forked children on the second core, with the same numbers
+(:mod:`fltune.cli.tune_parallel`; ``FLTUNE_TUNE_PARALLEL=0``: the serial route).
 """
 
 from __future__ import annotations
@@ -139,7 +142,8 @@ def _designs(model, options: dict, progress, background=None):
     other_mode = "auto" if mode == "keep" else "keep"
     what = f"{'fltune (auto)' if other_mode == 'auto' else 'recipe'} gains, for the side-by-side"
     child = None
-    if has_pid and background is not None:
+    from fltune.cli.tune_parallel import single_threaded
+    if has_pid and background is not None and single_threaded():   # Clarabel's pool: not after a fork
         from fltune.cli.tune_parallel import Background
         progress.line(f"design (other gains) ... ({what}; in parallel)")
         child = Background(design_parameters, model, **{**options, "pid": other_mode})

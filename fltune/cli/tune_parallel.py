@@ -4,7 +4,9 @@ A forked child inherits everything the parent has built (imports, compiled CasAD
 so it starts in milliseconds, unlike a spawned worker (``--jobs``), which pays the imports again. What
 runs beside the adopted set's design and verify (docs/performance.md, "fltune tune"):
 
-- the other gains' design (``design (other gains)``), from the identified model;
+- the other gains' design (``design (other gains)``), from the identified model, when the process
+  is still single-threaded (:func:`single_threaded`: an SDP solver's thread pool does not survive a
+  fork; otherwise it runs after the adopted design, as in the serial route);
 - the other gains' nominal verify (``verify (other gains)``) and the design plots of the adopted set
   (the report's first figures, drawn from the set as ``fltune verify`` draws them), while the adopted
   set's scenarios run;
@@ -22,7 +24,7 @@ import os
 import time
 from typing import Any, Callable
 
-__all__ = ["Background", "parallel_enabled", "PARALLEL_ENV"]
+__all__ = ["Background", "parallel_enabled", "single_threaded", "shared_map", "PARALLEL_ENV"]
 
 #: environment variable: "0" selects tune's serial route
 PARALLEL_ENV = "FLTUNE_TUNE_PARALLEL"
@@ -33,9 +35,22 @@ def parallel_enabled(jobs: int, scheduler: str) -> bool:
     import multiprocessing
     if os.environ.get(PARALLEL_ENV, "1").strip() in ("0", "false", "no", "off"):
         return False
-    if int(jobs) != 1 or str(scheduler) != "local":
+    from fltune.scale.engine import default_scheduler
+    if int(jobs) != 1 or str(scheduler) != "local" or default_scheduler() != ("local", None):
         return False
     return "fork" in multiprocessing.get_all_start_methods()
+
+
+def single_threaded() -> bool:
+    """Whether this process runs one thread only (Linux: ``/proc/self/task``; False when unknown).
+
+    A thread pool does not survive a fork: Clarabel's (rayon, through faer) waits forever in a child
+    forked after the pool started. Work that solves an SDP (a design) is forked only from a
+    single-threaded process; verify and the plots use no thread pool."""
+    try:
+        return len(os.listdir("/proc/self/task")) == 1
+    except OSError:
+        return False
 
 
 def _child(conn, fn: Callable, args: tuple, kwargs: dict) -> None:
@@ -91,7 +106,10 @@ class Background:
     def cancel(self) -> None:
         """Stop the child if it still runs (an interrupted or failed tune)."""
         if self._done is None and self._proc.is_alive():
-            self._proc.terminate()
+            self._proc.terminate()      # the child inherited tune's SIGTERM handler: may not exit at once
+            self._proc.join(timeout=2)
+            if self._proc.is_alive():
+                self._proc.kill()
         self._proc.join(timeout=5)
 
 
