@@ -112,8 +112,9 @@ def _tune_timed(tree: Path, out: Path, stats: Path) -> dict:
     env = {**os.environ, "PYTHONPATH": str(tree), "OPENBLAS_NUM_THREADS": "1"}
     c = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
+    # cwd outside both trees: ``python -c`` puts the working directory first on sys.path
     r = subprocess.run([sys.executable, "-c", _STEP_TIMER, str(stats), "tune", str(RECIPE), "--out-dir", str(out)],
-                       capture_output=True, text=True, env=env)
+                       capture_output=True, text=True, env=env, cwd=str(out.parent))
     wall = time.perf_counter() - t
     c2 = resource.getrusage(resource.RUSAGE_CHILDREN)
     assert r.returncode in (0, 1), r.stderr[-2000:]
@@ -127,10 +128,12 @@ def _tune_timed(tree: Path, out: Path, stats: Path) -> dict:
 def test_bench_tune_stages_beside_main(tmp_path):
     """``fltune tune`` on the paper recipe (defaults: 16 Monte Carlo samples, sensitivity, second verify),
     this tree and main's tree interleaved (warm compiled-code cache: one untimed run each first), median
-    of 3 rounds: wall and CPU (user+sys, forked helpers included) per step and in total, and the load."""
+    of ``FLTUNE_BENCH_ROUNDS`` rounds (default 3): wall and CPU (user+sys, forked helpers included) per
+    step and in total, and the load."""
     import json
     import os
     import statistics
+    ROUNDS = int(os.environ.get("FLTUNE_BENCH_ROUNDS", "3"))
     main = _main_tree(tmp_path / "main-tree")
     if main is None:
         pytest.skip("no main branch to compare with")
@@ -140,7 +143,7 @@ def test_bench_tune_stages_beside_main(tmp_path):
         _tune_timed(tree, tmp_path / f"warm-{name}", tmp_path / f"warm-{name}.json")
     runs: dict = {k: [] for k in trees}
     loads = []
-    for rnd in range(3):
+    for rnd in range(ROUNDS):
         for name, tree in trees.items():
             loads.append(os.getloadavg()[0])
             runs[name].append(_tune_timed(tree, tmp_path / f"{name}-{rnd}", tmp_path / f"{name}-{rnd}.json"))
@@ -149,7 +152,7 @@ def test_bench_tune_stages_beside_main(tmp_path):
         b = json.loads((tmp_path / "main-0" / "verify" / "metrics.json").read_text())
         assert a["checks"] == b["checks"] and a["passed"] == b["passed"]
     med = statistics.median
-    print(f"\nfltune tune, paper recipe, median of 3 interleaved rounds (load average {min(loads):.1f}-"
+    print(f"\nfltune tune, paper recipe, median of {ROUNDS} interleaved rounds (load average {min(loads):.1f}-"
           f"{max(loads):.1f}); wall / CPU (user+sys) in s")
     steps = list(dict.fromkeys(k for r in runs["main"] + runs["this"] for k in r["timings"]))
     print(f"  {'step':<24} {'main wall':>10} {'this wall':>10} {'main CPU':>10} {'this CPU':>10}")
