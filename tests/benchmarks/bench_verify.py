@@ -71,24 +71,27 @@ def test_bench_monte_carlo_throughput(params_file, jobs):
 _STEP_TIMER = r"""
 import json, resource, sys, time
 import fltune.cli.progress as P
+def own():
+    s = resource.getrusage(resource.RUSAGE_SELF)
+    return s.ru_utime + s.ru_stime
 def cpu():
-    s, c = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-    return s.ru_utime + s.ru_stime + c.ru_utime + c.ru_stime
+    c = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own() + c.ru_utime + c.ru_stime
 steps = {}
 orig = P.StepProgress.step
 import contextlib
 @contextlib.contextmanager
 def step(self, name, detail=""):
-    w, c = time.perf_counter(), cpu()
+    w, c, o = time.perf_counter(), cpu(), own()
     with orig(self, name, detail) as s:
         yield s
-    steps[name] = (time.perf_counter() - w, cpu() - c)
+    steps[name] = (time.perf_counter() - w, cpu() - c, own() - o)
 P.StepProgress.step = step
 out, sys.argv = sys.argv[1], ["fltune"] + sys.argv[2:]
 import atexit
 t0, c0 = time.perf_counter(), cpu()
 atexit.register(lambda: open(out, "w").write(json.dumps({"steps": steps, "wall": time.perf_counter() - t0,
-                                                          "cpu": cpu() - c0})))
+                                                          "cpu": cpu() - c0, "own_cpu": own()})))
 from fltune.cli.main import main
 main()
 """
@@ -152,18 +155,22 @@ def test_bench_tune_stages_beside_main(tmp_path):
         b = json.loads((tmp_path / "main-0" / "verify" / "metrics.json").read_text())
         assert a["checks"] == b["checks"] and a["passed"] == b["passed"]
     med = statistics.median
+    # on an idle 2-core machine the tune process's own CPU is the floor of its wall time
     print(f"\nfltune tune, paper recipe, median of {ROUNDS} interleaved rounds (load average {min(loads):.1f}-"
           f"{max(loads):.1f}); wall / CPU (user+sys) in s")
     steps = list(dict.fromkeys(k for r in runs["main"] + runs["this"] for k in r["timings"]))
-    print(f"  {'step':<24} {'main wall':>10} {'this wall':>10} {'main CPU':>10} {'this CPU':>10}")
+    print(f"  {'step':<24} {'main wall':>10} {'this wall':>10} {'main CPU':>10} {'this CPU':>10}"
+          f" {'this own':>10}   (own: the tune process without its forked helpers)")
     for s in steps:
         def col(name, i):
             vals = [r["steps"][s][i] if s in r["steps"] else r["timings"].get(s) for r in runs[name]]
             vals = [v for v in vals if v is not None]
-            if i == 1 and not all(s in r["steps"] for r in runs[name]):
+            if i >= 1 and not all(s in r["steps"] for r in runs[name]):
                 return "(child)" if vals else "-"
             return f"{med(vals):.2f}" if vals else "-"
-        print(f"  {s:<24} {col('main', 0):>10} {col('this', 0):>10} {col('main', 1):>10} {col('this', 1):>10}")
-    for key, what in (("process_wall", "whole process, wall"), ("process_cpu", "whole process, CPU")):
+        print(f"  {s:<24} {col('main', 0):>10} {col('this', 0):>10} {col('main', 1):>10} {col('this', 1):>10}"
+              f" {col('this', 2):>10}")
+    for key, what in (("process_wall", "whole process, wall"), ("process_cpu", "whole process, CPU"),
+                      ("own_cpu", "tune process alone, CPU")):
         m, t = med(r[key] for r in runs["main"]), med(r[key] for r in runs["this"])
         print(f"  {what:<24} {m:10.2f} {t:10.2f}   ratio main/this {m / t:.2f}")
