@@ -1,5 +1,6 @@
 """tune's speed-ups change no number: the parallel route (forked children, shared simulations), the
-serial route and main's tree (when the repository has a ``main`` that differs) write the same files;
+serial route and the tree this branch started from (``git merge-base HEAD main``, when it differs)
+write the same files;
 verify simulates each distinct (plant, controller, scenario) once and gives the same JSON as when it
 simulates every task.
 
@@ -52,19 +53,24 @@ def _normalised(out: Path) -> dict[str, bytes]:
 
 
 def _main_tree(tmp: Path) -> Path | None:
-    """main's fltune (and recipes, docs) unpacked with git archive, or None when there is no such main."""
+    """The tree this branch started from (``git merge-base HEAD main``: main's code before these
+    changes, not the other branches merged into main since) unpacked with git archive, or None when
+    there is no such commit or it holds this tree's fltune."""
     if shutil.which("git") is None:
         return None
+
     def git(*a):
-        return subprocess.run(["git", "-C", str(ROOT), *a], capture_output=True)
-    if git("rev-parse", "--verify", "main").returncode != 0:
+        return subprocess.run(["git", "-C", str(ROOT), *a], capture_output=True, text=True)
+    base = git("merge-base", "HEAD", "main")
+    if base.returncode != 0:
         return None
-    if git("diff", "--quiet", "main", "HEAD", "--", "fltune").returncode == 0 and \
+    base = base.stdout.strip()
+    if git("diff", "--quiet", base, "HEAD", "--", "fltune").returncode == 0 and \
             git("diff", "--quiet", "HEAD", "--", "fltune").returncode == 0:
-        return None                                   # main is this tree: nothing to compare
+        return None                                   # the base is this tree: nothing to compare
     dest = tmp / "main-tree"
     dest.mkdir()
-    arch = subprocess.run(["git", "-C", str(ROOT), "archive", "main", "fltune", "recipes", "docs"],
+    arch = subprocess.run(["git", "-C", str(ROOT), "archive", base, "fltune", "recipes", "docs"],
                           capture_output=True)
     if arch.returncode != 0:
         return None

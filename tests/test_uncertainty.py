@@ -151,7 +151,7 @@ def spied():
     mp.setattr(VBPSMC, "set_payload", spy)
     try:
         res = run_verify(base_params(), scenarios=["robustness"], linear=False, time_scale=TS, jobs=1,
-                         sensitivity=True)
+                         sensitivity=True, dedupe=False)   # every run, the shared ones included
     finally:
         mp.undo()
     return res, calls

@@ -257,6 +257,7 @@ def task_content_key(task: SimTask, memo: dict | None = None) -> bytes | None:
     ``memo`` (per call of :func:`run_verify`) keeps the hashes of the parameter sets and scenario
     specs by identity.
     """
+    import dataclasses
     import hashlib
     import pickle
 
@@ -279,8 +280,10 @@ def task_content_key(task: SimTask, memo: dict | None = None) -> bytes | None:
                    float(p.velocity_limit_rad_s), float(p.torque_limit_nm),
                    once("spec", task.spec, lambda sp: hashlib.sha256(pickle.dumps(sp, protocol=5)).digest()),
                    None if pert is None else tuple(sorted((k, v) for k, v in pert.items() if k not in LABEL_KEYS)),
-                   bool(task.keep_series), float(task.tip_band_m), float(task.band_rad),
-                   tuple(sorted((task.runtime or {}).items())))
+                   tuple(sorted((task.runtime or {}).items())),
+                   # every other field as it is (keep_series, the bands, and any field added later)
+                   tuple((f.name, getattr(task, f.name)) for f in dataclasses.fields(task)
+                         if f.name not in ("scenario", "run", "spec", "params", "perturbation", "runtime")))
         return hashlib.sha256(pickle.dumps(payload, protocol=5)).digest()
     except Exception:       # noqa: BLE001 - an unpicklable piece: run it, never share it
         return None
