@@ -14,8 +14,9 @@ runs beside the adopted set's design and verify (docs/performance.md, "fltune tu
 
 Every child computes what the serial route computes, from the same inputs, with the same code: the
 numbers, the verdicts and the report are the same (tests/test_tune_speed.py compares the route with
-the serial one and with the tree before the change, ``git merge-base HEAD main``). ``FLTUNE_TUNE_PARALLEL=0`` selects the serial route; it is also
-used when fork is not available, with ``--jobs`` > 1 and with a Dask scheduler.
+the serial one and with the tree before the change, ``git merge-base HEAD main``).
+``FLTUNE_TUNE_PARALLEL=0`` selects the serial route; it is also used when fork is not available, with
+``--jobs`` > 1 and with a Dask scheduler.
 """
 
 from __future__ import annotations

@@ -21,8 +21,8 @@ from pathlib import Path
 
 from .report_tables import COMPARISON_COLUMNS, check_groups_of, fmt as _fmt  # noqa: F401 (re-exported)
 
-__all__ = ["write_report", "render_html", "make_plots", "report_figures", "figure_group", "FIGURE_GROUPS", "COMPARISON_COLUMNS",
-           "check_groups_of", "robust_requirement_rows", "ROBUST_REQUIREMENT_CHECKS", "DESIGN_CAPTIONS"]
+__all__ = ["write_report", "render_html", "make_plots", "report_figures", "figure_group", "FIGURE_GROUPS",
+           "COMPARISON_COLUMNS", "check_groups_of", "robust_requirement_rows", "ROBUST_REQUIREMENT_CHECKS", "DESIGN_CAPTIONS"]
 
 #: PNG resolution of the report's figures, dots per inch
 DPI = 90

@@ -18,7 +18,8 @@ import numpy as np
 
 from fltune.plotting import DESIGNED, LIMIT_COLOR, controller_label, controller_style, draw_order
 
-__all__ = ["ReportFigure", "verify_figures", "verify_group_figures", "VERIFY_GROUPS", "decimate", "decimate_reference", "detrended", "MAX_POINTS"]
+__all__ = ["ReportFigure", "verify_figures", "verify_group_figures", "VERIFY_GROUPS", "decimate",
+           "decimate_reference", "detrended", "MAX_POINTS"]
 
 #: points per plotted line (min/max pairs over buckets: a figure 9 in wide at 90 dpi has ~800 columns)
 MAX_POINTS = 2000

@@ -64,7 +64,7 @@ class VerifyResult:
     runtime_comparison: dict | None = None           # --runtime c: C run against the Python reference
     params: dict | None = field(default=None, repr=False, compare=False)  # the judged set (report); not serialised
     sensitivity: list | None = None                  # fltune.stages.verify.sensitivity (--sensitivity)
-    simulations: dict = field(default_factory=dict)  # {"tasks", "simulated"} (content-equal tasks share one); not serialised
+    simulations: dict = field(default_factory=dict)  # {"tasks", "simulated"}: equal tasks share one; not serialised
 
     @property
     def verdict(self) -> str:
