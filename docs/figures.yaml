@@ -212,6 +212,188 @@ figures:
    value: 'min(r["first_mode_hz"] for r in paper["per_payload"])'}
 - {page: docs/contracts.md, kind: computed, node: *C, text: "payload 0.05 kg`)",
    value: 'min(paper["per_payload"], key=lambda r: r["first_mode_hz"])["payload_mass_kg"]'}
+# ----------------------------------------------------------------------------------------- sweep.md
+- {page: docs/sweep.md, kind: computed, node: *C, text: "chooses K_s = 699", value: 'paper["strain_feedback"]["gain"]'}
+- {page: docs/sweep.md, kind: simulated, node: *S, text: "verify judges 28 independent checks", value: 'metrics["independent_checks_total"]'}
+- {page: docs/sweep.md, kind: computed, node: *C, text: "(1.17 on the", value: 'paper["checks"]["joint_speed_peak_ratio_rigid"]'}
+# ---------------------------------------------------------------------------------------- verify.md
+- {page: docs/verify.md, kind: simulated, node: *S, text: "obstacle) [0.46 s]",
+   value: 'metrics["scenario_definitions"]["collision"]["impact_transient_s"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "[76 ms]", value: '1e3 * metrics["scenario_definitions"]["collision"]["springback_s"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "5.71 mm, already far beyond",
+   value: '1e3 * metrics["scenarios"]["robustness"]["worst"]["tip_error_max_m_nominal_payload"]["value"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "has margin -0.094 rad/s at",
+   value: 'sensitivity("joint.rotor_inertia")["checks"]["robustness.max_joint_velocity_rad_s"][0]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "falling steadily to -0.290 rad/s at 1.3 x", number: "-0.290",
+   value: 'sensitivity("joint.rotor_inertia")["checks"]["robustness.max_joint_velocity_rad_s"][-1]'}
+- {page: docs/verify.md, kind: computed, node: *C, text: "(rigid joint inertia 0.079 to",
+   value: 'model["rigid"]["inertia_kg_m2"] - 0.3 * model["rigid"]["reflected_rotor_inertia_kg_m2"]'}
+- {page: docs/verify.md, kind: computed, node: *C, text: "0.138 kg m^2), the widest",
+   value: 'model["rigid"]["inertia_kg_m2"] + 0.3 * model["rigid"]["reflected_rotor_inertia_kg_m2"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "(payload: 0.11 rad/s",
+   value: 'max(sensitivity("payload.mass")["checks"]["robustness.max_joint_velocity_rad_s"]) - min(sensitivity("payload.mass")["checks"]["robustness.max_joint_velocity_rad_s"])'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "delay: 0.024 rad/s",
+   value: 'max(sensitivity("controller.delay_samples")["checks"]["robustness.max_joint_velocity_rad_s"]) - min(sensitivity("controller.delay_samples")["checks"]["robustness.max_joint_velocity_rad_s"])'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "structural damping of about 0.0054 (mode 1)",
+   value: 'sensitivity("link.damping_ratio")["flips_at"]["robustness.min_damping_ratio"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "recipe 90 N for FL-VB-PSMC",
+   value: 'metrics["scenarios"]["collision"]["fl-vb-psmc"]["sampled_peak_contact_force_n"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "226 N for the high-V run",
+   value: 'metrics["scenarios"]["collision"]["fl-vb-psmc-high-v"]["sampled_peak_contact_force_n"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peaks are both 8.8 N",
+   value: 'metrics["scenarios"]["collision"]["fl-vb-psmc"]["peak_contact_force_n"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peaks are both 8.8 N",
+   value: 'metrics["scenarios"]["collision"]["fl-vb-psmc-high-v"]["peak_contact_force_n"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "(240 N at",
+   value: 'metrics["scenarios"]["collision"]["pd-sat"]["raw_peak_contact_force_n"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "(18 µε on the paper recipe)",
+   value: '1e6 * metrics["requirements"]["residual_vibration_strain"]["value"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "(0.0025 on the paper recipe)", value: 'metrics["requirements"]["min_damping_ratio"]["value"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "(0.02 on the paper recipe)", value: 'metrics["requirements"]["first_mode_damping_ratio"]["value"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "FAILED (11 of 28 independent checks failed; 6 design constraints re-checked, all hold)",
+   value: 'metrics["independent_checks_total"] - metrics["independent_checks_passed"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "FAILED (11 of 28 independent checks failed; 6 design constraints re-checked, all hold)",
+   number: "28", value: 'metrics["independent_checks_total"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "FAILED (11 of 28 independent checks failed; 6 design constraints re-checked, all hold)",
+   number: "6", value: 'metrics["restated_checks_total"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "tip error over the 19 corners", value: 'metrics["scenarios"]["robustness"]["n_corners"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "and 16 Monte Carlo samples is 1.23 mm", value: 'metrics["scenarios"]["robustness"]["monte_carlo"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "and 16 Monte Carlo samples is 1.23 mm", number: "1.23",
+   value: '1e3 * checks["robustness.tip_error_max_m"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "reaches 5.71 mm (4.31 mm at the empty",
+   value: '1e3 * metrics["scenarios"]["robustness"]["worst"]["tip_error_max_m_nominal_payload"]["value"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "reaches 5.71 mm (4.31 mm at the empty", number: "4.31",
+   value: '1e3 * corner("payload.mass=min")["tip_error_max_m_nominal_payload"]'}
+- {page: docs/verify.md, kind: computed, node: *C, text: "= 12.4 - 7.0 = 5.3 mm", number: "12.4",
+   value: '-1e3 * build(robot.with_payload_mass(0.05))["gravity"]["tip_deflection_m"]'}
+- {page: docs/verify.md, kind: computed, node: *C, text: "= 12.4 - 7.0 = 5.3 mm", number: "7.0", value: '-1e3 * model["gravity"]["tip_deflection_m"]'}
+- {page: docs/verify.md, kind: computed, node: *C, text: "= 12.4 - 7.0 = 5.3 mm", number: "5.3",
+   value: '1e3 * (abs(build(robot.with_payload_mass(0.05))["gravity"]["tip_deflection_m"]) - abs(model["gravity"]["tip_deflection_m"]))'}
+- {page: docs/verify.md, kind: computed, node: *C, text: "(x cos 22.5 deg = 4.9 mm", number: "4.9",
+   value: '1e3 * (abs(build(robot.with_payload_mass(0.05))["gravity"]["tip_deflection_m"]) - abs(model["gravity"]["tip_deflection_m"])) * math.cos(math.radians(22.5))'}
+# verify.md, Outcome on the paper recipe
+- {page: docs/verify.md, kind: computed, node: *C, text: "K_s = 699 chosen by the", value: 'paper["strain_feedback"]["gain"]'}
+- {page: docs/verify.md, kind: computed, node: *C, text: "band 3.52-14.1 Hz", number: "3.52", value: 'paper["filter"]["low_hz"]'}
+- {page: docs/verify.md, kind: computed, node: *C, text: "band 3.52-14.1 Hz", number: "14.1", value: 'paper["filter"]["high_hz"]'}
+- {page: docs/verify.md, kind: computed, node: *C, text: "mode damping 0.041 -> 0.184", number: "0.041", value: 'paper["strain_feedback"]["damping_ratio_open"]'}
+- {page: docs/verify.md, kind: computed, node: *C, text: "mode damping 0.041 -> 0.184", number: "0.184", value: 'paper["strain_feedback"]["damping_ratio"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "joint 3.36 rad/s, proxy 3.000 rad/s",
+   value: 'checks["free_motion.fl-vb-psmc.max_joint_velocity_rad_s"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "joint 3.36 rad/s, proxy 3.000 rad/s", number: "3.000",
+   value: 'metrics["scenarios"]["free_motion"]["fl-vb-psmc"]["max_proxy_velocity_rad_s"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "0.22 mm; 7.10 mm without (static 7.02 mm",
+   value: '1e3 * metrics["scenarios"]["free_motion"]["fl-vb-psmc"]["tip_error_max_m"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "0.22 mm; 7.10 mm without (static 7.02 mm", number: "7.10",
+   value: '1e3 * metrics["scenarios"]["free_motion"]["vb-psmc-no-deflection"]["tip_error_max_m"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "0.22 mm; 7.10 mm without (static 7.02 mm", number: "7.02",
+   value: '1e3 * metrics["scenarios"]["free_motion"]["vb-psmc-no-deflection"]["tip_error_static_m"]'}
+- {page: docs/verify.md, kind: computed, node: *C, text: "`|w(L)|` is 7.03 mm", value: '-1e3 * model["gravity"]["tip_deflection_m"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "residual 3.6 µε vs 116 µε",
+   value: '1e6 * metrics["scenarios"]["free_motion"]["fl-vb-psmc"]["residual_vibration_strain"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "residual 3.6 µε vs 116 µε", number: "116",
+   value: '1e6 * metrics["scenarios"]["free_motion"]["vb-psmc"]["residual_vibration_strain"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "before the contact 3.17 vs 4.77 (PSMC), 4.78 (PD-sat) rad/s",
+   value: 'claim(3)["fl-vb-psmc"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "before the contact 3.17 vs 4.77 (PSMC), 4.78 (PD-sat) rad/s", number: "4.77",
+   value: 'claim(3)["psmc"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "before the contact 3.17 vs 4.77 (PSMC), 4.78 (PD-sat) rad/s", number: "4.78",
+   value: 'claim(3)["pd-sat"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "no (V + 5.7 %)",
+   value: '100 * (claim(3)["fl-vb-psmc"] / metrics["requirements"]["max_joint_speed_rad_s"]["value"] - 1)'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.19 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
+   number: "8.83", value: 'metrics["scenarios"]["collision"]["fl-vb-psmc"]["peak_contact_force_n"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.19 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
+   number: "12.19", value: 'metrics["scenarios"]["collision"]["pd-sat"]["peak_contact_force_n"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.19 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
+   number: "28", value: '100 * claim(4)["peak"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.19 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
+   number: "10.93", value: 'metrics["scenarios"]["collision"]["fl-vb-psmc"]["contact_impulse_n_s"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.19 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
+   number: "11.29", value: 'metrics["scenarios"]["collision"]["pd-sat"]["contact_impulse_n_s"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.19 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
+   number: "3", value: '100 * claim(4)["impulse"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.19 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
+   number: "3.97", value: 'metrics["scenarios"]["collision"]["fl-vb-psmc"]["quasi_static_contact_force_n"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.19 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
+   number: "3.98", value: 'metrics["scenarios"]["collision"]["pd-sat"]["quasi_static_contact_force_n"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "static strain 1370 vs 1397 / 1372 µε (1.9 % / 0.2 %)",
+   value: '1e6 * metrics["scenarios"]["collision"]["fl-vb-psmc"]["contact_strain_static"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "static strain 1370 vs 1397 / 1372 µε (1.9 % / 0.2 %)", number: "1397",
+   value: '1e6 * metrics["scenarios"]["collision"]["psmc"]["contact_strain_static"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "static strain 1370 vs 1397 / 1372 µε (1.9 % / 0.2 %)", number: "1372",
+   value: '1e6 * metrics["scenarios"]["collision"]["pd-sat"]["contact_strain_static"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "static strain 1370 vs 1397 / 1372 µε (1.9 % / 0.2 %)", number: "1.9",
+   value: '100 * claim(5)["vs_psmc"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "static strain 1370 vs 1397 / 1372 µε (1.9 % / 0.2 %)", number: "0.2",
+   value: '100 * claim(5)["vs_pd_sat"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "static strain 1370 vs 1387 µε (1.2 %)",
+   value: '1e6 * metrics["scenarios"]["collision"]["fl-vb-psmc"]["contact_strain_static"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "static strain 1370 vs 1387 µε (1.2 %)", number: "1387",
+   value: '1e6 * metrics["scenarios"]["collision"]["fl-vb-psmc-high-v"]["contact_strain_static"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "static strain 1370 vs 1387 µε (1.2 %)", number: "1.2", value: '100 * claim(6)'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "PSMC 0.17 deg / 0 crossings; FL 1.00 deg / 1; PD-sat 4.42 deg / 1",
+   value: 'math.degrees(claim(7)["psmc"])'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "PSMC 0.17 deg / 0 crossings; FL 1.00 deg / 1; PD-sat 4.42 deg / 1", number: "1.00",
+   value: 'math.degrees(claim(7)["fl-vb-psmc"])'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "PSMC 0.17 deg / 0 crossings; FL 1.00 deg / 1; PD-sat 4.42 deg / 1", number: "4.42",
+   value: 'math.degrees(claim(7)["pd-sat"])'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "displaced 153 deg, back at -V, 0.05 deg overshoot, 8.0 µε; PD-sat swings back at 7.99 rad/s, 4.8 deg overshoot",
+   value: 'math.degrees(metrics["scenarios"]["human_push"]["fl-vb-psmc"]["max_displacement_rad"])'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "displaced 153 deg, back at -V, 0.05 deg overshoot, 8.0 µε; PD-sat swings back at 7.99 rad/s, 4.8 deg overshoot",
+   number: "0.05", value: 'math.degrees(checks["human_push.fl-vb-psmc.recovery_overshoot_rad"])'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "displaced 153 deg, back at -V, 0.05 deg overshoot, 8.0 µε; PD-sat swings back at 7.99 rad/s, 4.8 deg overshoot",
+   number: "8.0", value: '1e6 * checks["human_push.fl-vb-psmc.residual_vibration_strain"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "displaced 153 deg, back at -V, 0.05 deg overshoot, 8.0 µε; PD-sat swings back at 7.99 rad/s, 4.8 deg overshoot",
+   number: "7.99", value: 'metrics["scenarios"]["human_push"]["pd-sat"]["max_recovery_velocity_rad_s"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "displaced 153 deg, back at -V, 0.05 deg overshoot, 8.0 µε; PD-sat swings back at 7.99 rad/s, 4.8 deg overshoot",
+   number: "4.8", value: 'math.degrees(metrics["scenarios"]["human_push"]["pd-sat"]["recovery_overshoot_rad"])'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "the same, 3.35 rad/s, without strain feedback",
+   value: 'metrics["scenarios"]["free_motion"]["vb-psmc"]["max_joint_velocity_rad_s"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "the large-push recovery peaks at 3.78 rad/s",
+   value: 'checks["human_push.fl-vb-psmc.max_recovery_velocity_rad_s"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "= 4 N (3.97-4.06 N over the four", number: "3.97",
+   value: 'min(metrics["scenarios"]["collision"]["fl-vb-psmc"]["quasi_static_contact_force_n"], metrics["scenarios"]["collision"]["fl-vb-psmc-high-v"]["quasi_static_contact_force_n"], metrics["scenarios"]["collision"]["psmc"]["quasi_static_contact_force_n"], metrics["scenarios"]["collision"]["pd-sat"]["quasi_static_contact_force_n"])'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "= 4 N (3.97-4.06 N over the four", number: "4.06",
+   value: 'max(metrics["scenarios"]["collision"]["fl-vb-psmc"]["quasi_static_contact_force_n"], metrics["scenarios"]["collision"]["fl-vb-psmc-high-v"]["quasi_static_contact_force_n"], metrics["scenarios"]["collision"]["psmc"]["quasi_static_contact_force_n"], metrics["scenarios"]["collision"]["pd-sat"]["quasi_static_contact_force_n"])'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "the same within 1.9 % for every controller",
+   value: '100 * max(claim(5)["vs_psmc"], claim(5)["vs_pd_sat"], claim(6))'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "under FL-VB-PSMC, 2.8e-3, is",
+   value: 'metrics["scenarios"]["collision"]["fl-vb-psmc"]["contact_strain_max"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "peak is 28 % below PD-sat's", value: '100 * claim(4)["peak"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "over the 2.7 s contact is only 3 % lower",
+   value: 'metrics["scenarios"]["collision"]["fl-vb-psmc"]["contact_duration_s"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "over the 2.7 s contact is only 3 % lower", number: "3", value: '100 * claim(4)["impulse"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "(90 N vs 123 N on this run)",
+   value: 'metrics["scenarios"]["collision"]["fl-vb-psmc"]["sampled_peak_contact_force_n"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "(90 N vs 123 N on this run)", number: "123",
+   value: 'metrics["scenarios"]["collision"]["pd-sat"]["sampled_peak_contact_force_n"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "peaks are 119 N and 240 N",
+   value: 'metrics["scenarios"]["collision"]["fl-vb-psmc"]["raw_peak_contact_force_n"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "peaks are 119 N and 240 N", number: "240",
+   value: 'metrics["scenarios"]["collision"]["pd-sat"]["raw_peak_contact_force_n"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "final angle by 1.00 deg (one crossing)",
+   value: 'math.degrees(checks["collision.fl-vb-psmc.recovery_overshoot_rad"])'}
+- {page: docs/verify.md, kind: computed, node: *C, text: "(GM 0.9 dB, PM 2.3 deg in design's",
+   value: 'paper_keep["per_payload"][0]["strain_loop_gm_db"]'}
+- {page: docs/verify.md, kind: computed, node: *C, text: "(GM 0.9 dB, PM 2.3 deg in design's", number: "2.3",
+   value: 'paper_keep["per_payload"][0]["strain_loop_pm_deg"]'}
+# verify.md, Performance: rows keyed by the labels tests/benchmarks/bench_verify.py prints
+- {page: docs/verify.md, kind: measured, node: tests/benchmarks/bench_verify.py::test_bench_verify_and_tune,
+   text: "machine, one run (16 Dec 2026, load average", label: "load average (1 min) after the runs"}
+- {page: docs/verify.md, kind: measured, node: tests/benchmarks/bench_verify.py::test_bench_verify_and_tune,
+   text: "the benchmark prints the load beside them):", label: "load average (1 min) after the runs"}
+- {page: docs/verify.md, kind: measured, node: tests/benchmarks/bench_verify.py::test_bench_verify_and_tune,
+   text: "| `fltune verify PARAMS` (all scenarios, payload corners), 1 job |", label: "fltune verify (all scenarios, payload corners), 1 job"}
+- {page: docs/verify.md, kind: measured, node: tests/benchmarks/bench_verify.py::test_bench_verify_and_tune,
+   text: "| the same, `--jobs 2` |", label: "fltune verify (all scenarios, payload corners), 2 jobs"}
+- {page: docs/verify.md, kind: measured, node: tests/benchmarks/bench_verify.py::test_bench_verify_and_tune,
+   text: "| `fltune verify PARAMS --report DIR --jobs 2` |", label: "fltune verify --report, 2 jobs"}
+- {page: docs/verify.md, kind: measured, node: tests/benchmarks/bench_verify.py::test_bench_verify_and_tune,
+   text: "| `fltune tune` on the paper recipe (identify, design", label: "fltune tune (default: Monte Carlo 16, 1 job)"}
+- {page: docs/verify.md, kind: measured, node: tests/benchmarks/bench_verify.py::test_bench_monte_carlo_throughput,
+   text: "| Monte Carlo in-process (`--jobs 1`), 119 runs", label: "runs/s"}
+- {page: docs/verify.md, kind: measured, node: tests/benchmarks/bench_verify.py::test_bench_monte_carlo_throughput,
+   text: "| Monte Carlo `--jobs 2`, 119 runs |", label: "runs/s"}
 # --------------------------------------------------------------------------- firmware-integration.md
 - {page: docs/firmware-integration.md, kind: measured, node: tests/test_export_c.py::test_float_runtime_within_tolerance_no_drift,
    text: "angle amplified by the PID's high-frequency gain:", label: "float runtime vs Python: max |dtau|"}
@@ -328,6 +510,55 @@ exempt:
   reason: units and conventions (the -3 dB edge, a phase wrap, a conversion factor), not figures
   pages: [docs/design.md, docs/contracts.md]
   texts: ["-3 dB", "-180 deg", "1000 x"]
+- class: input
+  reason: the axis values of recipes/sweep-paper-section.yaml, the worked example's inputs
+  pages: [docs/sweep.md]
+  texts: ["3.0 mm", "3.2 mm", "3.5 mm", "4.0 mm", "3 rad/s", "2.5 rad/s"]
+- class: rule
+  reason: >-
+    the sweep engine's rules and defaults (the Monte Carlo batch size, the time-limit default of a
+    verify point with 16 samples, Dask's restart grace period and worker-ttl default)
+  pages: [docs/sweep.md]
+  texts: ["4 x", "3616 s", "4 s", "5 min"]
+- class: input
+  reason: >-
+    the paper recipe's inputs quoted beside the scenario geometry and the results (V, F, L, the nominal
+    and heaviest payload, the rotor inertia the sensitivity sweeps, the default load-cell bandwidth)
+  pages: [docs/verify.md]
+  texts: ["3 rad/s", "7.9 N m", "0.5 m", "0.05 kg", "0.02 kg", "1.81e-5 kg m^2", "30 Hz"]
+- class: rule
+  reason: >-
+    scenario definitions, fixed before any run by fltune.stages.verify.scenarios (durations, positions,
+    push sizes, windows, the hold angle, the uncertainty ranges' factors), with their values on the paper
+    recipe in brackets; verify's option defaults (Monte Carlo count, progress interval, hysteresis)
+  pages: [docs/verify.md]
+  sections: ["`free_motion` (Figs. 4-5)", "`collision` (Fig. 6)", "`human_push` (Fig. 7)"]
+  texts: ["1.5 V", "2 s", "0-2 samples", "1.5 s", "0.5 s", "0.5 deg", "22.5 deg", "0.05 rad", "16 samples",
+          "0.7 x", "1.3 x"]
+- class: rule
+  reason: >-
+    inputs and tolerances of the tests named beside them (a sabotage's factor, a constructed excursion, a
+    contact-force limit below and above the statics floor, the ring-down cross-check's tolerances)
+  pages: [docs/verify.md]
+  texts: ["3x", "0.1 rad", "2 N", "1e4 N", "0.5 %", "5 %"]
+- class: closed-form
+  reason: the statics floor F_c / L of the contact force (the shared 2 N m over the 0.5 m link), stated with its formula
+  pages: [docs/verify.md]
+  texts: ["4 N"]
+- class: paper
+  reason: the paper's settings and figures (Sec. IV-V) quoted beside fltune's
+  pages: [docs/verify.md]
+  texts: ["5 rad/s", "5.3 rad/s", "144 deg", "2.51 rad", "0.1 s"]
+- class: reference
+  reason: >-
+    instrument ranges quoted from the reference notes (bench-models.md, "Instruments") as the source of
+    the load-cell default: ranges of real hardware, not results
+  pages: [docs/verify.md]
+  texts: ["0.5-5 kHz", "10-100 Hz"]
+- class: definition
+  reason: units and conventions (the -3 dB edge of a band-pass), not figures
+  pages: [docs/verify.md]
+  texts: ["-3 dB"]
 - class: bound
   reason: plausibility bounds of the input ranges (fltune.limits), refused outside them
   pages: [docs/contracts.md]
@@ -366,7 +597,5 @@ exempt:
 # Pages whose figures are not audited yet: the scan reports their count and skips them (entries listed
 # for them above are still checked).
 unaudited:
-- {page: docs/verify.md, reason: "verify results of the paper recipe (about 250 figures): register them as simulated entries; this page's rows were being updated by other helpers in session 3"}
 - {page: docs/identification.md, reason: "the fitted modes and motor parameters are registered; the Accuracy table and the ambient-excitation figures come from tests/test_ident_*.py, which assert limits but print nothing yet; the rest are rules and limits to exempt"}
 - {page: docs/simulator.md, reason: "its speed and accuracy rows were being re-measured by another helper in session 3"}
-- {page: docs/sweep.md, reason: "its rows were being re-measured by another helper in session 3"}

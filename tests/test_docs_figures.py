@@ -106,7 +106,7 @@ def test_manifest_is_well_formed():
         if e["kind"] == "simulated":
             assert e["node"] == SIMULATED_NODE, e
             names = {n.id for n in ast.walk(ast.parse(e["value"], mode="eval")) if isinstance(n, ast.Name)}
-            assert names <= {"checks", "metrics", "summary", "claim", "sensitivity", "auto_checks",
+            assert names <= {"checks", "metrics", "summary", "claim", "sensitivity", "corner", "auto_checks",
                              "auto_metrics", "math", "min", "max", "abs"}, e
     for x in m.get("exempt", []):
         assert {"class", "reason", "pages"} <= set(x) and x["reason"].strip(), x

@@ -9,6 +9,8 @@ minute or more, hence opt-in. Names the expressions may use:
 - ``metrics``: the whole ``verify/metrics.json``; ``summary``: ``tune-summary.json``;
 - ``claim(i)``: the ``fltune_value`` of paper claim ``i`` (``metrics["paper_comparison"][i]``);
 - ``sensitivity(parameter)``: that parameter's entry of ``metrics["sensitivity"]``;
+- ``corner(name)``: the metrics of the robustness corner ``name`` (``"payload.mass=min"``, ...:
+  ``metrics["scenarios"]["robustness"]["samples"][i]["metrics"]`` where its ``perturbation.corner`` is ``name``);
 - ``auto_checks``, ``auto_metrics``: the same for ``fltune verify`` of ``fltune design --pid auto``
   (the set docs/design.md discusses beside the recipe's gains).
 
@@ -56,10 +58,12 @@ def test_simulated_figures_match_the_docs(tmp_path):
     auto_metrics = json.loads((tmp_path / "auto" / "metrics.json").read_text())
     summary = json.loads((out / "tune-summary.json").read_text())
     by_param = {s["parameter"]: s for s in metrics.get("sensitivity") or []}
+    samples = metrics["scenarios"]["robustness"]["samples"]
+    corners = {s["perturbation"]["corner"]: s["metrics"] for s in samples if s["perturbation"].get("corner")}
     names = {"checks": {c["name"]: c["value"] for c in metrics["checks"]}, "metrics": metrics,
              "auto_checks": {c["name"]: c["value"] for c in auto_metrics["checks"]},
              "auto_metrics": auto_metrics, "summary": summary, "sensitivity": by_param.__getitem__,
-             "math": math, "min": min, "max": max, "abs": abs,
+             "corner": corners.__getitem__, "math": math, "min": min, "max": max, "abs": abs,
              "claim": lambda i: metrics["paper_comparison"][i]["fltune_value"]}
     print(f"\nfltune tune paper-al-beam: {wall:.1f} s wall; with design + verify of --pid auto: "
           f"{wall_all:.1f} s")

@@ -6,6 +6,7 @@ Run: ``python -m pytest tests/benchmarks/bench_verify.py -s``
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import time
@@ -45,6 +46,7 @@ def test_bench_verify_and_tune(params_file, tmp_path):
     print(f"fltune verify (all scenarios, payload corners), 2 jobs: {w2:6.1f} s (exit {rc2})")
     print(f"fltune verify --report, 2 jobs                       : {w3:6.1f} s (exit {rc3})")
     print(f"fltune tune (default: Monte Carlo 16, 1 job)          : {wt:6.1f} s (exit {rct})")
+    print(f"load average (1 min) after the runs                   : {os.getloadavg()[0]:6.1f}")
     assert rc1 in (0, 1) and rc2 in (0, 1) and rc3 in (0, 1) and rct in (0, 1)
 
 
