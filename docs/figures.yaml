@@ -331,11 +331,11 @@ figures:
 - {page: docs/verify.md, kind: simulated, node: *S, text: "static strain 1370 vs 1387 µε (1.2 %)", number: "1387",
    value: '1e6 * metrics["scenarios"]["collision"]["fl-vb-psmc-high-v"]["contact_strain_static"]'}
 - {page: docs/verify.md, kind: simulated, node: *S, text: "static strain 1370 vs 1387 µε (1.2 %)", number: "1.2", value: '100 * claim(6)'}
-- {page: docs/verify.md, kind: simulated, node: *S, text: "PSMC 0.17 deg / 0 crossings; FL 1.00 deg / 1; PD-sat 4.42 deg / 1",
+- {page: docs/verify.md, kind: simulated, node: *S, text: "PSMC 0.17 deg / 0 crossings; FL 1.005 deg / 1; PD-sat 4.42 deg / 1",
    value: 'math.degrees(claim(7)["psmc"])'}
-- {page: docs/verify.md, kind: simulated, node: *S, text: "PSMC 0.17 deg / 0 crossings; FL 1.00 deg / 1; PD-sat 4.42 deg / 1", number: "1.00",
+- {page: docs/verify.md, kind: simulated, node: *S, text: "PSMC 0.17 deg / 0 crossings; FL 1.005 deg / 1; PD-sat 4.42 deg / 1", number: "1.005",
    value: 'math.degrees(claim(7)["fl-vb-psmc"])'}
-- {page: docs/verify.md, kind: simulated, node: *S, text: "PSMC 0.17 deg / 0 crossings; FL 1.00 deg / 1; PD-sat 4.42 deg / 1", number: "4.42",
+- {page: docs/verify.md, kind: simulated, node: *S, text: "PSMC 0.17 deg / 0 crossings; FL 1.005 deg / 1; PD-sat 4.42 deg / 1", number: "4.42",
    value: 'math.degrees(claim(7)["pd-sat"])'}
 - {page: docs/verify.md, kind: simulated, node: *S, text: "displaced 153 deg, back at -V, 0.05 deg overshoot, 8.0 µε; PD-sat swings back at 7.99 rad/s, 4.8 deg overshoot",
    value: 'math.degrees(metrics["scenarios"]["human_push"]["fl-vb-psmc"]["max_displacement_rad"])'}
@@ -371,7 +371,7 @@ figures:
    value: 'metrics["scenarios"]["collision"]["fl-vb-psmc"]["raw_peak_contact_force_n"]'}
 - {page: docs/verify.md, kind: simulated, node: *S, text: "peaks are 119 N and 240 N", number: "240",
    value: 'metrics["scenarios"]["collision"]["pd-sat"]["raw_peak_contact_force_n"]'}
-- {page: docs/verify.md, kind: simulated, node: *S, text: "final angle by 1.00 deg (one crossing)",
+- {page: docs/verify.md, kind: simulated, node: *S, text: "final angle by 1.005 deg (one crossing)",
    value: 'math.degrees(checks["collision.fl-vb-psmc.recovery_overshoot_rad"])'}
 - {page: docs/verify.md, kind: computed, node: *C, text: "(GM 0.9 dB, PM 2.3 deg in design's",
    value: 'paper_keep["per_payload"][0]["strain_loop_gm_db"]'}
