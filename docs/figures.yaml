@@ -213,8 +213,9 @@ figures:
 - {page: docs/contracts.md, kind: computed, node: *C, text: "payload 0.05 kg`)",
    value: 'min(paper["per_payload"], key=lambda r: r["first_mode_hz"])["payload_mass_kg"]'}
 # ----------------------------------------------------------------------------------------- sweep.md
-- {page: docs/sweep.md, kind: computed, node: *C, text: "chooses K_s = 699", value: 'paper["strain_feedback"]["gain"]'}
-- {page: docs/sweep.md, kind: simulated, node: *S, text: "verify judges 28 independent checks", value: 'metrics["independent_checks_total"]'}
+- {page: docs/sweep.md, kind: computed, node: *C, text: "K_s = 699, 11 failed checks, the same row", value: 'paper["strain_feedback"]["gain"]'}
+- {page: docs/sweep.md, kind: simulated, node: *S, text: "K_s = 699, 11 failed checks, the same row", number: "11",
+   value: 'metrics["independent_checks_total"] - metrics["independent_checks_passed"] + metrics["restated_checks_total"] - metrics["restated_checks_passed"]'}
 - {page: docs/sweep.md, kind: computed, node: *C, text: "(1.17 on the", value: 'paper["checks"]["joint_speed_peak_ratio_rigid"]'}
 # ---------------------------------------------------------------------------------------- verify.md
 - {page: docs/verify.md, kind: simulated, node: *S, text: "obstacle) [0.46 s]",
