@@ -289,9 +289,9 @@ figures:
 - {page: docs/verify.md, kind: simulated, node: *S, text: "0.22 mm; 7.10 mm without (static 7.02 mm", number: "7.02",
    value: '1e3 * metrics["scenarios"]["free_motion"]["vb-psmc-no-deflection"]["tip_error_static_m"]'}
 - {page: docs/verify.md, kind: computed, node: *C, text: "`|w(L)|` is 7.03 mm", value: '-1e3 * model["gravity"]["tip_deflection_m"]'}
-- {page: docs/verify.md, kind: simulated, node: *S, text: "residual 3.6 µε vs 116 µε",
+- {page: docs/verify.md, kind: simulated, node: *S, text: "residual 3.7 µε vs 116 µε",
    value: '1e6 * metrics["scenarios"]["free_motion"]["fl-vb-psmc"]["residual_vibration_strain"]'}
-- {page: docs/verify.md, kind: simulated, node: *S, text: "residual 3.6 µε vs 116 µε", number: "116",
+- {page: docs/verify.md, kind: simulated, node: *S, text: "residual 3.7 µε vs 116 µε", number: "116",
    value: '1e6 * metrics["scenarios"]["free_motion"]["vb-psmc"]["residual_vibration_strain"]'}
 - {page: docs/verify.md, kind: simulated, node: *S, text: "before the contact 3.17 vs 4.77 (PSMC), 4.78 (PD-sat) rad/s",
    value: 'claim(3)["fl-vb-psmc"]'}
@@ -301,21 +301,21 @@ figures:
    value: 'claim(3)["pd-sat"]'}
 - {page: docs/verify.md, kind: simulated, node: *S, text: "no (V + 5.7 %)",
    value: '100 * (claim(3)["fl-vb-psmc"] / metrics["requirements"]["max_joint_speed_rad_s"]["value"] - 1)'}
-- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.19 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
+- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.20 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
    number: "8.83", value: 'metrics["scenarios"]["collision"]["fl-vb-psmc"]["peak_contact_force_n"]'}
-- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.19 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
-   number: "12.19", value: 'metrics["scenarios"]["collision"]["pd-sat"]["peak_contact_force_n"]'}
-- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.19 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
+- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.20 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
+   number: "12.20", value: 'metrics["scenarios"]["collision"]["pd-sat"]["peak_contact_force_n"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.20 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
    number: "28", value: '100 * claim(4)["peak"]'}
-- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.19 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
+- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.20 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
    number: "10.93", value: 'metrics["scenarios"]["collision"]["fl-vb-psmc"]["contact_impulse_n_s"]'}
-- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.19 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
+- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.20 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
    number: "11.29", value: 'metrics["scenarios"]["collision"]["pd-sat"]["contact_impulse_n_s"]'}
-- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.19 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
+- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.20 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
    number: "3", value: '100 * claim(4)["impulse"]'}
-- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.19 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
+- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.20 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
    number: "3.97", value: 'metrics["scenarios"]["collision"]["fl-vb-psmc"]["quasi_static_contact_force_n"]'}
-- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.19 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
+- {page: docs/verify.md, kind: simulated, node: *S, text: "load-cell peak 8.83 vs 12.20 N (28 % lower); impulse 10.93 vs 11.29 N s (3 % lower); quasi-static 3.97 vs 3.98 N",
    number: "3.98", value: 'metrics["scenarios"]["collision"]["pd-sat"]["quasi_static_contact_force_n"]'}
 - {page: docs/verify.md, kind: simulated, node: *S, text: "static strain 1370 vs 1397 / 1372 µε (1.9 % / 0.2 %)",
    value: '1e6 * metrics["scenarios"]["collision"]["fl-vb-psmc"]["contact_strain_static"]'}
