@@ -430,54 +430,65 @@ figures:
 # ------------------------------------------------------------------------------------ performance.md
 # every row and sentence keyed by its label, so that re-measured values keep their entry
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
-   text: "| simulation, paper collision scenario, 3 modes, 10 s (`auto`) |", label: "compiled (one C call)"}
+   text: "| simulation, paper collision scenario, 3 modes, 10 s, compiled loop |", label: "etd / rk4 speed"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
-   text: "| same, 1 mode |", label: "compiled (one C call)"}
+   text: "| simulation, 1 mode / 6 modes |", label: "etd / rk4 speed"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
-   text: "| same, 6 modes |", label: "compiled (one C call)"}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
-   text: "| ODE evaluations per sample, 3 modes |", label: "ODE calls per sample"}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
-   text: "| compiled loop vs fast path, same code, same process |", label: "compiled/fast"}
+   text: "| ODE evaluations per 1 ms sample, 3 modes |", label: "ODE calls/sample"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
+   text: "| Monte Carlo, robustness scenario, one core, N = 100 + 19 corners |", label: "Monte Carlo N=100 (+19 corners)"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
+   text: "| same, marginal rate of a Monte Carlo sample (corners' fixed cost out) |", label: "marginal"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
-   text: "| Monte Carlo, robustness scenario, one core, in-process |", label: "samples/s"}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
-   text: "| `fltune design`, paper recipe, wall (subprocess, incl. imports) |", label: "wall median"}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
-   text: "| `fltune design`, CPU time (user+sys), the reliable figure |", label: "user+sys"}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
-   text: "| imports of numpy, scipy, control, casadi, cvxpy |", label: "imports, "}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_verify.py::test_bench_verify_and_tune,
-   text: "| `fltune tune`, paper recipe, warm |", label: "fltune tune (default: Monte Carlo 16, 1 job)"}
+   text: "| Monte Carlo on 2 local Dask workers, N = 1000, compute after start-up |", label: "2 local Dask workers"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
+   text: "| `fltune design`, paper recipe, wall (imports of its libraries: 1.42 s) |", label: "design / imports"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
+   text: "| `fltune design --pid auto`, wall |", label: "--pid auto x"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
+   text: "| `fltune tune`, paper recipe, warm, wall |", label: "tune stages"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_export_c.py::test_instructions_per_step,
    text: "| C `fltune_step`, float, -O2, callgrind |", label: "instr/step (callgrind inclusive)"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
-   text: "It is only", label: "compiled/fast"}
+   text: "| hand-written C loop of the same model and RK4 (the issue's reference) |", label: "etd / rk4 speed"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
-   text: "the C call is", label: "compiled (one C call)"}
+   text: "no longer set by the third mode (980 rad/s) or the current loop (6283 rad/s): it is 1 free / 3 contact", label: "substeps free/contact"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
-   text: "recipe's bench effects,", label: "ODE calls per sample"}
-- {page: docs/performance.md, kind: computed, node: *C, text: "with the third mode at 980 rad/s", value: 'model["modes"][2]["omega_rad_s"]'}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
-   text: "| design, main |", label: "design, "}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
-   text: "| design, this branch |", label: "design, "}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
-   text: "| imports, main tree |", label: "imports, "}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
-   text: "| imports, this branch |", label: "imports, "}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
-   text: "So by CPU time `fltune design` gained", label: "median"}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
-   text: "its imports against the", label: "design / imports CPU time"}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_docs_figures.py::test_design_cpu_time,
-   text: "while they ran, so wall times were", label: "load average"}
+   text: "sub-steps per 1 ms on the paper recipe, against 10 / 15 for RK4.", label: "substeps free/contact"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
-   text: "during the \"after\" measurements the load", label: "interleaved rounds"}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
-   text: "(the issue's \"now\" column was measured at a load", label: "interleaved rounds"}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
-   text: "under that load are", label: "interleaved rounds"}
+   text: "the fast path at 3 modes, and", label: "compiled/fast"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "beside the new one in the same process, both with the new integrator. At load 1.0, N = 100 ran at", label: "old route"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "29.5 samples/s by the old route and 60.0 by the new (best round 65.9/s).", label: "new route"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "| compiled simulation loop |", label: "simulation loop"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "| perturbed model |", label: "perturbed model"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "| metrics |", label: "metrics"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "| linear analysis |", label: "linear analysis"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "| everything else (`prepare`, unpacking the outputs, scheduling) |", label: "rest (prepare, unpack, scheduling)"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "**Two workers.** The same benchmark, with N = 1000, gives 95-99 samples/s on one core in-process and", label: "1 core, in-process"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "150 samples/s of compute on 2 local Dask workers once their start-up is done (1.6-1.7 s, reported", label: "worker start-up"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "apart). That is x1.52-1.59, not the near-linear scaling asked for, and it was measured while two other", label: "scaling, new cluster"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "jobs used the machine. The client process used 0.9 s of CPU for 600 samples", label: "2 local Dask workers"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
+   text: "- **Stage times** (round 3, as tune prints them): identify 0.3 s, design 1.5 s, design (other gains)", label: "tune stages"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
+   text: "1.7 s, verify 2.0 s, report 2.6 s, verify (other gains) 1.0 s.", label: "tune stages"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
+   text: "others. The process and its children used 12.9 s of CPU for 7.2 s of wall time.", label: "CPU incl. children"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
+   text: "0.7-1.4), in the same rounds", label: "load average (1 min) after the runs"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
+   text: "Simulations of one tune: 157 before, 131 after.", label: "tune stages"}
 # ---------------------------------------------------------------------------------- identification.md
 - {page: docs/identification.md, kind: computed, node: *C, text: "three fitted modes (6.5647, 51.566, 156.20 Hz;", number: "6.5647", value: 'ringdown_fit[0][0]'}
 - {page: docs/identification.md, kind: computed, node: *C, text: "three fitted modes (6.5647, 51.566, 156.20 Hz;", number: "51.566", value: 'ringdown_fit[1][0]'}

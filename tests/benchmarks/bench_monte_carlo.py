@@ -225,5 +225,21 @@ def test_bench_monte_carlo(params):
     print(f"  2 local Dask workers   : worker start-up {st.get('startup_s', float('nan')):.1f} s "
           f"(cluster + imports + warm-up, paid once), compute {comp:.1f} s = {n1k / comp:6.1f} samples/s "
           f"({st.get('n_tasks')} tasks)")
-    print(f"  scaling once started   : x{(n1k / comp) / (n1k / w_serial):.2f} of one core (ideal x2.00; "
-          f"{os.cpu_count()} cores on this machine, shared)")
+    print(f"  scaling, new cluster   : x{(n1k / comp) / (n1k / w_serial):.2f} of one core (ideal x2.00; "
+          f"{os.cpu_count()} cores on this machine, shared; each worker's first task builds its "
+          f"plant structure and loads the compiled loop)")
+    # once started: one cluster kept for two runs, the first one warms every worker's caches (plant
+    # structure, compiled loop, nominal geometry), the second is timed
+    from distributed import Client, LocalCluster
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as lc, \
+            Client(lc) as client, engine.use_scheduler(lc.scheduler_address):
+        client.register_plugin(engine.__getattr__("Warmup")(env={"OPENBLAS_NUM_THREADS": "1"}),
+                               name="fltune-warmup")
+        run_verify(params, scenarios=["robustness"], monte_carlo=40, linear=False)      # warm both workers
+        t = time.perf_counter()
+        r3 = run_verify(params, scenarios=["robustness"], monte_carlo=N_SCALE, linear=False)
+        w_warm = time.perf_counter() - t
+    assert r3.scenarios["robustness"]["worst"] == r2.scenarios["robustness"]["worst"]   # same physics
+    print(f"  2 workers, warm cluster: {w_warm:6.1f} s = {n1k / w_warm:6.1f} samples/s "
+          f"(client wall time, scheduling included)")
+    print(f"  scaling once started   : x{(n1k / w_warm) / (n1k / w_serial):.2f} of one core (ideal x2.00)")
