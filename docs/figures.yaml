@@ -48,6 +48,8 @@ figures:
 - {page: README.md, kind: computed, node: *C, text: "kd 10.94, whose", value: 'paper["vbpsmc"]["pid_auto"]["kd"]'}
 - {page: README.md, kind: measured, node: tests/benchmarks/bench_verify.py::test_bench_verify_and_tune,
    text: "on an idle 2-core machine", label: "fltune tune (default: Monte Carlo 16, 1 job)"}
+- {page: README.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
+   text: "21 s before this round's speed work", label: "tune stages"}
 # ---------------------------------------------------------------------------------------- design.md
 - {page: docs/design.md, kind: computed, node: *C, text: "payload 0 kg (GM 0.944 dB",
    value: 'paper["strain_feedback"]["user_gain"]["first_violation"]["payload_mass_kg"]'}
