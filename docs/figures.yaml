@@ -24,7 +24,7 @@ figures:
    value: 'metrics["requirements"]["max_joint_speed_rad_s"]["value"] * 1.05'}
 - {page: README.md, kind: computed, node: *C, text: "design predicts 1.17 V",
    value: 'paper["vbpsmc"]["pid_checks"]["velocity_peak_ratio"]'}
-- {page: README.md, kind: simulated, node: *S, text: "joint 0.34 deg into its end stop",
+- {page: README.md, kind: simulated, node: *S, text: "joint 0.33 deg into its end stop",
    value: 'math.degrees(checks["human_push.fl-vb-psmc.joint_range_exceeded_rad"])'}
 - {page: README.md, kind: simulated, node: *S, text: "overshoots by 1.005 deg",
    value: 'math.degrees(checks["collision.fl-vb-psmc.recovery_overshoot_rad"])'}
@@ -36,7 +36,7 @@ figures:
    value: 'sensitivity("link.damping_ratio")["flips_at"]["robustness.min_damping_ratio"]'}
 - {page: README.md, kind: computed, node: *C, text: "stays within 2 mm", value: 'robot.requirements["tip_error_m"] * 1e3'}
 - {page: README.md, kind: simulated, node: *S, text: "worst 1.2 mm over 19", value: 'checks["robustness.tip_error_max_m"] * 1e3'}
-- {page: README.md, kind: simulated, node: *S, text: "5.9 mm if the runtime is told the nominal payload",
+- {page: README.md, kind: simulated, node: *S, text: "5.7 mm if the runtime is told the nominal payload",
    value: 'metrics["scenarios"]["robustness"]["worst"]["tip_error_max_m_nominal_payload"]["value"] * 1e3'}
 - {page: README.md, kind: computed, node: *C, text: "Through a 30 Hz load cell", value: 'robot.requirements["load_cell_bandwidth_hz"]'}
 - {page: README.md, kind: simulated, node: *S, text: "contact-force peak is 28 % below", value: 'claim(4)["peak"] * 100'}
@@ -92,13 +92,13 @@ figures:
    value: 'auto_checks["robustness.max_joint_velocity_rad_s"]'}
 - {page: docs/design.md, kind: simulated, node: *S, text: "robust tip error 2.00 mm", value: 'auto_checks["robustness.tip_error_max_m"] * 1e3'}
 - {page: docs/design.md, kind: computed, node: *C, text: "(at its 2 mm limit)", value: 'robot.requirements["tip_error_m"] * 1e3'}
-- {page: docs/design.md, kind: simulated, node: *S, text: "(0.033 and 0.042 rad against 0.017)",
+- {page: docs/design.md, kind: simulated, node: *S, text: "(0.032 and 0.042 rad against 0.017)",
    value: 'auto_checks["collision.fl-vb-psmc.recovery_overshoot_rad"]'}
-- {page: docs/design.md, kind: simulated, node: *S, text: "(0.033 and 0.042 rad against 0.017)",
+- {page: docs/design.md, kind: simulated, node: *S, text: "(0.032 and 0.042 rad against 0.017)",
    value: 'auto_checks["human_push.fl-vb-psmc.recovery_overshoot_rad"]', number: "0.042"}
-- {page: docs/design.md, kind: simulated, node: *S, text: "(0.033 and 0.042 rad against 0.017)",
+- {page: docs/design.md, kind: simulated, node: *S, text: "(0.032 and 0.042 rad against 0.017)",
    value: 'auto_metrics["requirements"]["recovery_overshoot_rad"]["value"]', number: "0.017"}
-- {page: docs/design.md, kind: simulated, node: *S, text: "speed (3.84 rad/s)",
+- {page: docs/design.md, kind: simulated, node: *S, text: "speed (3.83 rad/s)",
    value: 'auto_checks["human_push.fl-vb-psmc.max_recovery_velocity_rad_s"]'}
 - {page: docs/design.md, kind: simulated, node: *S, text: "9 of 28 independent checks fail",
    value: 'auto_metrics["independent_checks_total"] - auto_metrics["independent_checks_passed"]'}
