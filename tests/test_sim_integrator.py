@@ -143,3 +143,57 @@ def test_default_step_against_a_fine_reference(n, kind):
         assert fine.contact_force.max() > 50.0 and fine.contact_impulse[-1] > 1.0   # it hit
     for key, bound in bounds.items():
         assert e_new[key] < bound, key
+
+
+@needs_cc
+def test_backlash_plant_is_integrated_by_rk4():
+    """Gear backlash is not in the exponential step's linear part (review F1: on steel-strip-long the
+    exponential step at 1 sub-step was 2e-2 rad off and flipped verdicts): ``prepare`` integrates such a
+    plant by RK4, so asking for "etd" gives the RK4 run bit for bit, and that run is converged."""
+    from fltune.control import make_controller
+    from fltune.model import build_model
+    from fltune.params import ControllerParams
+    from fltune.robot import load_robot
+    from fltune.sim.prepared import prepare
+    robot = load_robot(RECIPE.parent / "steel-strip-long.yaml")
+    assert robot.joint.backlash_rad and robot.joint.backlash_rad > 0
+    from fltune.stages.design import design_parameters
+    model = build_model(robot, n_modes=2)
+    cp = ControllerParams.from_design_dict(design_parameters(model))      # the recipe gives no PID
+    ctrl = lambda: make_controller("fl-vb-psmc", cp)                       # noqa: E731
+    scen = _scenario("free", 0.6)
+    assert prepare(model, ctrl(), scen).integrator == "rk4"
+    etd = simulate(model, ctrl(), scen, method="compiled")
+    rk4 = simulate(model, ctrl(), scen, method="compiled", integrator="rk4")
+    assert np.array_equal(etd.theta, rk4.theta) and np.array_equal(etd.strain_true, rk4.strain_true)
+    fine = simulate(model, ctrl(), scen, method="compiled", integrator="rk4",
+                    substeps=(4 * rk4.substeps_free, 4 * rk4.substeps),
+                    friction_velocity_rad_s=prepare(model, ctrl(), scen).pp.v_eps)
+    err = float(np.max(np.abs(etd.theta - fine.theta)))
+    print(f"\nsteel-strip-long (backlash), theta error of the default run against RK4 x4: {err:.2e} rad")
+    assert err < 1e-4            # the exponential step at 1 sub-step was 2e-2 rad off here (review F1)
+
+
+@needs_cc
+def test_end_stop_hit_against_a_fine_reference():
+    """The joint driven into its end stop (the stop spring is in the remainder, against the hub side's
+    inertia): the sub-steps in or at the stop run the RK4 pieces, and the run stays within the bounds."""
+    from fltune.sim.prepared import prepare
+    model, ctrl = _paper(3)
+    hi = model.robot.joint.range_rad[1]
+    ref = lambda t: hi - 0.3 if t < 0.05 else hi + 0.05     # noqa: E731  (asks past the stop)
+    scen = Scenario(duration_s=1.5, reference=ref, name="stop", initial_theta_rad=hi - 0.3,
+                    sensors=SensorOptions(quantise_encoder=False))
+    v_eps = prepare(model, ctrl(), scen, integrator="rk4").pp.v_eps
+    kw = dict(method="compiled", friction_velocity_rad_s=v_eps)
+    new = simulate(model, ctrl(), scen, **kw)
+    old = simulate(model, ctrl(), scen, integrator="rk4", **kw)
+    fine = simulate(model, ctrl(), scen, integrator="rk4",
+                    substeps=(4 * old.substeps_free, 4 * old.substeps), **kw)
+    assert fine.theta.max() > hi + 1e-4                      # it entered the stop
+    e_new, e_old = _errors(new, fine), _errors(old, fine)
+    print(f"\nend stop: theta etd {e_new['theta']:.2e} rk4 {e_old['theta']:.2e}; tip etd "
+          f"{e_new['tip_y']:.2e} rk4 {e_old['tip_y']:.2e}")
+    # the stop is stiff against the hub side's inertia: there the exponential step runs the RK4 pieces,
+    # so its error is the RK4 scheme's at its default step (before: 2-40x larger, review F2)
+    assert e_new["theta"] <= 1.5 * e_old["theta"] + 1e-7 and e_new["tip_y"] < BOUNDS["tip_y"]

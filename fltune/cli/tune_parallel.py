@@ -55,6 +55,12 @@ def single_threaded() -> bool:
 
 
 def _child(conn, fn: Callable, args: tuple, kwargs: dict) -> None:
+    # the parent owns the interrupt (Ctrl-C reaches the whole process group): the child ignores
+    # SIGINT and dies quietly on the SIGTERM of the parent's cancel(), instead of printing a
+    # traceback from tune's inherited handlers (review F3)
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     t0 = time.perf_counter()
     try:
         out: tuple = (True, fn(*args, **kwargs), time.perf_counter() - t0)

@@ -659,8 +659,9 @@ class Plant:
     def _etd_substep(self, ca, args, h, with_maxima, nxl):
         """Exponential sub-step, or ``split_pieces`` sub-steps of the RK4 scheme (with its onset
         split) where the remainder changes within the step faster than the step resolves: a
-        predicted contact onset or separation, the drive speed crossing the friction knee, the
-        current loop carrying the torque across an envelope limit (:meth:`_events`)."""
+        predicted contact onset or separation, the joint entering or leaving an end stop, the drive
+        speed crossing the friction knee, the current loop carrying the torque across an envelope
+        limit (:meth:`_events`)."""
         etd = self._etd_substeps(ca, None, args, h, with_maxima, nxl)
         rk = build_plant(self.n, self.n_obs, self.n_push, self.sample_period_s,
                          self.substeps * self.split_pieces, split_onset=self.split_onset,
@@ -696,6 +697,19 @@ class Plant:
             tlo, thi = torque_limits(w0, self._pj["tau_peak"], self._pj["tau_stall"], self._pj["omega_0"])
             tm = xk[2 * nq]
             event = ca.logic_or(event, ca.logic_or((tm - thi) * (tau - thi) < 0, (tm - tlo) * (tau - tlo) < 0))
+        if self.effects.end_stops:
+            # the joint in an end stop, entering or leaving it: the stop spring is in the remainder, and
+            # against the hub side's inertia (the Schur complement of the free modes, far below m_rr0)
+            # it is too stiff for the exponential step, so those sub-steps run the RK4 pieces
+            th0, thd0 = xk[0], xk[nq]
+            lo_b, hi_b = self._pj["stop_lo"], self._pj["stop_hi"]
+            th_lin = th0 + h * thd0
+            th_quad = th_lin + 0.5 * h * h * xdot[nq]
+            inside = ca.logic_or(th0 >= hi_b, th0 <= lo_b)
+            for b in (lo_b, hi_b):
+                inside = ca.logic_or(inside, ca.logic_or((th0 - b) * (th_lin - b) <= 0,
+                                                         (th0 - b) * (th_quad - b) <= 0))
+            event = ca.logic_or(event, inside)
         for i in range(self.n_obs):     # onset or separation predicted (linear / quadratic in t)
             o = i * (4 + n)
             alpha, xc, k, c, phic = e[o], e[o + 1], e[o + 2], e[o + 3], e[o + 4:o + 4 + n]
