@@ -526,6 +526,72 @@ figures:
    text: "| ambient, 120 s at 200 Hz, 20 dB (2 seeds) |", label: "ambient 120 s at 200 Hz, 20 dB, 2 seeds"}
 - {page: docs/identification.md, kind: measured, node: tests/test_ident_calibrate.py::test_first_frequency_equals_measurement_and_others_scale_by_sqrt_ei,
    text: "| calibration |", label: "calibration: rebuilt f1 vs measured"}
+# -------------------------------------------------------------------------------------- simulator.md
+# error tables: rows keyed by their case, values as tests/test_sim_integrator.py and tests/test_sim_physics.py print them
+- {page: docs/simulator.md, kind: measured, node: tests/test_sim_integrator.py::test_default_step_against_a_fine_reference,
+   text: "| 1 mode, collision |", label: "etd {e_new[key]:.2e}"}
+- {page: docs/simulator.md, kind: measured, node: tests/test_sim_integrator.py::test_default_step_against_a_fine_reference,
+   text: "| 3 modes, collision |", label: "etd {e_new[key]:.2e}"}
+- {page: docs/simulator.md, kind: measured, node: tests/test_sim_integrator.py::test_default_step_against_a_fine_reference,
+   text: "| 6 modes, collision |", label: "etd {e_new[key]:.2e}"}
+- {page: docs/simulator.md, kind: measured, node: tests/test_sim_integrator.py::test_default_step_against_a_fine_reference,
+   text: "| 3 modes, free motion |", label: "etd {e_new[key]:.2e}"}
+- {page: docs/simulator.md, kind: measured, node: tests/test_sim_integrator.py::test_default_step_against_a_fine_reference,
+   text: "| 6 modes, free motion |", label: "etd {e_new[key]:.2e}"}
+- {page: docs/simulator.md, kind: measured, node: tests/test_sim_integrator.py::test_default_step_against_a_fine_reference,
+   text: "| 3 modes, human push |", label: "etd {e_new[key]:.2e}"}
+- {page: docs/simulator.md, kind: measured, node: tests/test_sim_integrator.py::test_default_step_against_a_fine_reference,
+   text: "| 1 mode, human push |", label: "etd {e_new[key]:.2e}"}
+- {page: docs/simulator.md, kind: measured, node: tests/test_sim_integrator.py::test_default_step_against_a_fine_reference,
+   text: "Paper recipe, 1 kHz: 1 free / 3 contact at 1", label: "modes, {kind}: etd"}
+- {page: docs/simulator.md, kind: measured, node: tests/test_sim_integrator.py::test_default_step_against_a_fine_reference,
+   text: "Paper recipe, 1 kHz, 3 modes: 10 sub-steps free", label: "modes, {kind}: etd"}
+- {page: docs/simulator.md, kind: measured, node: tests/test_sim_physics.py::test_halving_the_step_changes_results_below_tolerance,
+   text: "| halving the step, PD closed loop, free motion with Coulomb friction (2 s) |", label: "halving the step, {integrator}"}
+- {page: docs/simulator.md, kind: measured, node: tests/test_sim_physics.py::test_halving_the_step_changes_results_below_tolerance,
+   text: "| halving the step, PD closed loop through repeated impacts on the stop |", label: "halving the step, {integrator}"}
+- {page: docs/simulator.md, kind: measured, node: tests/test_sim_physics.py::test_energy_conserved_without_damping_and_input,
+   text: "| undamped, no input, 10 s, without / with gravity |", label: "energy drift, undamped"}
+- {page: docs/simulator.md, kind: measured, node: tests/test_sim_physics.py::test_recipe_model_locked_joint_frequencies,
+   text: "| same on the paper recipe (payload mass + rotary inertia) |", label: "recipe, locked joint"}
+- {page: docs/simulator.md, kind: measured, node: tests/test_sim_physics.py::test_very_stiff_link_is_the_rigid_pendulum,
+   text: "| very stiff link (`E x 1e4`), released from horizontal |", label: "very stiff link vs rigid pendulum"}
+- {page: docs/simulator.md, kind: measured, node: tests/test_sim_physics.py::test_tip_impact_speeds_up_a_light_hub_and_balances_angular_momentum,
+   text: "| tip impact, free joint, no gravity |", label: "tip impact, hub"}
+- {page: docs/simulator.md, kind: measured, node: tests/test_sim_physics.py::test_static_gravity_deflection_converges_to_closed_form,
+   text: "| uniform cantilever, no payload (mu = 0) |", label: "static tip deflection truncation, cantilever"}
+- {page: docs/simulator.md, kind: measured, node: tests/test_sim_physics.py::test_static_gravity_deflection_converges_to_closed_form,
+   text: "| with tip mass, mu = 0.37 |", label: "static tip deflection truncation, cantilever"}
+- {page: docs/simulator.md, kind: measured, node: tests/test_sim_physics.py::test_recipe_model_static_deflection_closed_form,
+   text: "| paper recipe (mu = 0.39, J = 1e-7 kg m^2) |", label: "static tip deflection truncation, paper recipe"}
+- {page: docs/simulator.md, kind: computed, node: *C, text: "converges more slowly: -4.4 %,",
+   value: '(d := identified("paper-al-beam", 1)) and 100 * (sum(e * m["strain_per_modal_coordinate"] for e, m in zip(d["gravity"]["modal_coordinates"], d["modes"])) / d["gravity"]["static_strain_at_gauge"] - 1)'}
+- {page: docs/simulator.md, kind: computed, node: *C, text: "+0.20 %, +0.10 % for n = 1, 3, 6", number: "+0.20",
+   value: '(d := identified("paper-al-beam", 3)) and 100 * (sum(e * m["strain_per_modal_coordinate"] for e, m in zip(d["gravity"]["modal_coordinates"], d["modes"])) / d["gravity"]["static_strain_at_gauge"] - 1)'}
+- {page: docs/simulator.md, kind: computed, node: *C, text: "+0.20 %, +0.10 % for n = 1, 3, 6", number: "+0.10",
+   value: '(d := identified("paper-al-beam", 6)) and 100 * (sum(e * m["strain_per_modal_coordinate"] for e, m in zip(d["gravity"]["modal_coordinates"], d["modes"])) / d["gravity"]["static_strain_at_gauge"] - 1)'}
+- {page: docs/simulator.md, kind: computed, node: *C, text: "by a count (2.1e-5 rad on the paper recipe)", value: 'robot.joint.encoder_resolution_rad'}
+- {page: docs/simulator.md, kind: computed, node: *C, text: "third mode at 980 rad/s", value: 'model["modes"][2]["omega_rad_s"]'}
+# Speed: rows and sentences keyed by their label, values from the lead's idle run of tests/benchmarks/bench_sim_loops.py
+- {page: docs/simulator.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "measured 16 Dec 2026 on an idle", label: "load average"}
+- {page: docs/simulator.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "| 1 | 1/3 |", label: "etd / rk4 speed"}
+- {page: docs/simulator.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "| 3 | 1/3 |", label: "etd / rk4 speed"}
+- {page: docs/simulator.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "| 6 | 1/6 |", label: "etd / rk4 speed"}
+- {page: docs/simulator.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "time gains less than the ODE-call count:", label: "ODE calls/sample"}
+- {page: docs/simulator.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "fast path (the same sample function in chunks from Python, the same run) at 3 modes:",
+   label: "fast etd (chunked, Python)"}
+- {page: docs/simulator.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "the run of \"Speed\" above): the compiled loop is", label: "compiled/fast"}
+- {page: docs/simulator.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "the fast path on the same generated code at 3 modes", label: "compiled/fast"}
+- {page: docs/simulator.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "sub-step (paper recipe, 3 modes:", label: "ODE calls/sample"}
 # Numbers with units that are not results. Each class says why; texts are matched against the figure
 # as the scanner reads it (number and unit), on the pages named; sections exempt a whole section.
 exempt:
@@ -655,8 +721,30 @@ exempt:
   reason: the duration of the example ring-down log (recipes/logs, `fltune simulate --duration 4`)
   pages: [docs/identification.md]
   texts: ["4 s"]
+- class: rule
+  reason: >-
+    simulator constants and option defaults (the mapaccum chunk, the Stribeck velocity, the end-stop
+    stiffness, the load-cell bandwidth) and the inputs and tolerances of the tests named beside them
+    (durations, the reference's 4x sub-steps, a 100 kHz run, a 0.5 N m/s ramp, the "within" bounds of
+    tests/test_sim_bench_plant.py and the bound row of the integrator table)
+  pages: [docs/simulator.md]
+  texts: ["1000 samples", "0.05 rad/s", "1e4 N", "30 Hz", "100 kHz", "4x", "0.9 s", "0.1 %", "1 %",
+          "1 s", "2 s", "10 s", "0.2 %", "2 %", "10 %", "0.5 N"]
+- class: input
+  reason: >-
+    the paper recipe's inputs (peak torque, max_speed, the higher modes' structural damping, the gauge
+    position)
+  pages: [docs/simulator.md]
+  texts: ["7.9 N m", "8 rad/s", "0.5 %", "0.05 m"]
+- class: closed-form
+  reason: >-
+    consequences of a formula or of figures on the page, or hand estimates labelled as such: the
+    static contact force tau/L (7.9 N m over 0.5 m), the default contact stiffness as a load cell's
+    range (2e5 N/m: 50 N over 0.25 mm) and the effective tip mass of its damping-ratio estimate, the
+    RK4 damping's (omega h)^5 scaling between 0.2 and 0.1, the ratio of the printed sub-step counts
+  pages: [docs/simulator.md]
+  texts: ["16 N", "50 N", "0.25 mm", "0.05 kg", "32x", "5-60x"]
 
 # Pages whose figures are not audited yet: the scan reports their count and skips them (entries listed
 # for them above are still checked).
-unaudited:
-- {page: docs/simulator.md, reason: "its speed and accuracy rows were being re-measured by another helper in session 3"}
+unaudited: []

@@ -61,6 +61,8 @@ def test_energy_conserved_without_damping_and_input(gravity, integrator, substep
     if gravity:
         assert np.ptp(res.theta) > 2.0           # and swings through large angles
     drift = np.max(np.abs(res.energy - res.energy[0])) / abs(res.energy[0])
+    print(f"\nenergy drift, undamped, 10 s, {integrator} h = {(res.t[1] - res.t[0]) / res.substeps_free:.2e} s, "
+          f"gravity {gravity}: {drift:.2e} (bound {bound:.0e})")
     assert drift < bound, drift
 
 
@@ -76,6 +78,7 @@ def test_static_gravity_deflection_converges_to_closed_form(payload, n, bound):
     res = simulate(model, ConstantTorque(0.0), Scenario(duration_s=1.5, reference=0.0,
                                                           initial_eta="zero"), method="reference")
     err = (-res.tip_deflection[-1] - exact) / exact
+    print(f"\nstatic tip deflection truncation, cantilever, payload {payload} kg, n = {n}: {err:+.2e}")
     assert abs(err) < bound, err
     assert abs(res.tip_deflection[-1] - res.tip_deflection[-50]) < 1e-6 * exact   # settled
 
@@ -100,6 +103,8 @@ def test_very_stiff_link_is_the_rigid_pendulum():
     sol = solve_ivp(lambda t, y: [y[1], -c * math.cos(y[0]) / J], (0, 1.0), [0.0, 0.0],
                     t_eval=res.t, rtol=1e-11, atol=1e-12, method="DOP853")
     assert np.ptp(res.theta) > 2.0
+    print(f"\nvery stiff link vs rigid pendulum (DOP853), 1 s: max |dtheta| "
+          f"{np.max(np.abs(res.theta - sol.y[0])):.2e} rad")
     assert np.max(np.abs(res.theta - sol.y[0])) < 2e-5
 
 
@@ -155,10 +160,14 @@ def test_halving_the_step_changes_results_below_tolerance(integrator, tol_contac
         a = simulate(model, ctrl(), scen, method="reference", integrator=integrator)
         b = simulate(model, ctrl(), scen, method="reference", integrator=integrator,
                      substeps=(2 * a.substeps_free, 2 * a.substeps))
+        imp_a, imp_b = a.contact_force.sum(), b.contact_force.sum()
+        print(f"\nhalving the step, {integrator}, {'impacts' if obstacles else 'free motion'}: "
+              f"theta {np.max(np.abs(a.theta - b.theta)):.2e} rad, tip {np.max(np.abs(a.tip_y - b.tip_y)):.2e} m, "
+              f"strain {np.max(np.abs(a.strain_true - b.strain_true)):.2e}"
+              + (f", contact impulse {abs(imp_a / imp_b - 1):.2e} relative" if obstacles else ""))
         assert np.max(np.abs(a.theta - b.theta)) < tol_theta
         assert np.max(np.abs(a.tip_y - b.tip_y)) < 2 * tol_theta
         if obstacles:
-            imp_a, imp_b = a.contact_force.sum(), b.contact_force.sum()
             assert imp_a > 1000.0                      # > 1 N s: it pressed on the stop
             assert abs(imp_a / imp_b - 1) < tol_imp
         else:
@@ -224,6 +233,8 @@ def test_recipe_model_locked_joint_frequencies():
                     sensors=SensorOptions(quantise_encoder=False))
     res = simulate(model, ConstantTorque(0.0), scen, method="reference")
     for j, mode in enumerate(model.basis):
+        print(f"\nrecipe, locked joint: mode {j + 1} zero-crossing frequency vs model, relative "
+              f"{abs(_zero_crossing_frequency(res.t, res.eta[:, j]) / mode.frequency_hz - 1):.1e}")
         assert abs(_zero_crossing_frequency(res.t, res.eta[:, j]) / mode.frequency_hz - 1) < 1e-3
 
 
@@ -237,6 +248,7 @@ def test_recipe_model_static_deflection_closed_form(n, bound):
     exact = q * L ** 4 / (8 * ei) + P * L ** 3 / (3 * ei)
     res = simulate(model, ConstantTorque(0.0), Scenario(duration_s=1.5, reference=0.0, initial_eta="zero",
                    sensors=SensorOptions(quantise_encoder=False)), method="reference")
+    print(f"\nstatic tip deflection truncation, paper recipe, n = {n}: {-res.tip_deflection[-1] / exact - 1:+.2e}")
     assert abs(-res.tip_deflection[-1] / exact - 1) < bound
 
 
@@ -262,6 +274,9 @@ def test_tip_impact_speeds_up_a_light_hub_and_balances_angular_momentum():
         p = (pp.m_rr0 + np.einsum("ki,ij,kj->k", eta, pp.M_w, eta)) * res.theta_dot + etad @ pp.m_rf
         f = np.asarray(res.contact_force)
         ref = p[0] - 0.5 * cumulative_trapezoid(f, res.t, initial=0.0)
+        print(f"\ntip impact, hub {hub} kg m^2: angular momentum balance, relative "
+              f"{np.max(np.abs(p - ref)) / abs(p[0]):.1e}; peak hub speed in contact "
+              f"{np.max(res.theta_dot[f > 0.0]):.1f} rad/s")
         assert np.max(np.abs(p - ref)) < 2e-3 * abs(p[0])           # measured 2.6e-4, 5.3e-5
         assert p[-1] < 0.0                                          # it bounced back
         on = f > 0.0
