@@ -340,15 +340,15 @@ figures:
    value: 'math.degrees(claim(7)["fl-vb-psmc"])'}
 - {page: docs/verify.md, kind: simulated, node: *S, text: "PSMC 0.17 deg / 0 crossings; FL 1.005 deg / 1; PD-sat 4.42 deg / 1", number: "4.42",
    value: 'math.degrees(claim(7)["pd-sat"])'}
-- {page: docs/verify.md, kind: simulated, node: *S, text: "displaced 153 deg, back at -V, 0.05 deg overshoot, 8.0 µε; PD-sat swings back at 8.06 rad/s, 4.8 deg overshoot",
+- {page: docs/verify.md, kind: simulated, node: *S, text: "displaced 153 deg, back at -V, 0.05 deg overshoot, 8.1 µε; PD-sat swings back at 7.99 rad/s, 4.8 deg overshoot",
    value: 'math.degrees(metrics["scenarios"]["human_push"]["fl-vb-psmc"]["max_displacement_rad"])'}
-- {page: docs/verify.md, kind: simulated, node: *S, text: "displaced 153 deg, back at -V, 0.05 deg overshoot, 8.0 µε; PD-sat swings back at 8.06 rad/s, 4.8 deg overshoot",
+- {page: docs/verify.md, kind: simulated, node: *S, text: "displaced 153 deg, back at -V, 0.05 deg overshoot, 8.1 µε; PD-sat swings back at 7.99 rad/s, 4.8 deg overshoot",
    number: "0.05", value: 'math.degrees(checks["human_push.fl-vb-psmc.recovery_overshoot_rad"])'}
-- {page: docs/verify.md, kind: simulated, node: *S, text: "displaced 153 deg, back at -V, 0.05 deg overshoot, 8.0 µε; PD-sat swings back at 8.06 rad/s, 4.8 deg overshoot",
-   number: "8.0", value: '1e6 * checks["human_push.fl-vb-psmc.residual_vibration_strain"]'}
-- {page: docs/verify.md, kind: simulated, node: *S, text: "displaced 153 deg, back at -V, 0.05 deg overshoot, 8.0 µε; PD-sat swings back at 8.06 rad/s, 4.8 deg overshoot",
-   number: "8.06", value: 'metrics["scenarios"]["human_push"]["pd-sat"]["max_recovery_velocity_rad_s"]'}
-- {page: docs/verify.md, kind: simulated, node: *S, text: "displaced 153 deg, back at -V, 0.05 deg overshoot, 8.0 µε; PD-sat swings back at 8.06 rad/s, 4.8 deg overshoot",
+- {page: docs/verify.md, kind: simulated, node: *S, text: "displaced 153 deg, back at -V, 0.05 deg overshoot, 8.1 µε; PD-sat swings back at 7.99 rad/s, 4.8 deg overshoot",
+   number: "8.1", value: '1e6 * checks["human_push.fl-vb-psmc.residual_vibration_strain"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "displaced 153 deg, back at -V, 0.05 deg overshoot, 8.1 µε; PD-sat swings back at 7.99 rad/s, 4.8 deg overshoot",
+   number: "7.99", value: 'metrics["scenarios"]["human_push"]["pd-sat"]["max_recovery_velocity_rad_s"]'}
+- {page: docs/verify.md, kind: simulated, node: *S, text: "displaced 153 deg, back at -V, 0.05 deg overshoot, 8.1 µε; PD-sat swings back at 7.99 rad/s, 4.8 deg overshoot",
    number: "4.8", value: 'math.degrees(metrics["scenarios"]["human_push"]["pd-sat"]["recovery_overshoot_rad"])'}
 - {page: docs/verify.md, kind: simulated, node: *S, text: "the same, 3.35 rad/s, without strain feedback",
    value: 'metrics["scenarios"]["free_motion"]["vb-psmc"]["max_joint_velocity_rad_s"]'}
