@@ -66,6 +66,18 @@ class PlantData:
         return len(self.omega)
 
 
+def _output_matrix(pd, m: int) -> np.ndarray:
+    """Rows theta, theta_dot, strain (m/m), tip deflection (m), tip angle (rad) of the state
+    ``[theta, eta (m-1), theta_dot, eta_dot]`` (the joint system's outputs)."""
+    C = np.zeros((5, 2 * m))
+    C[0, 0] = 1.0
+    C[1, m] = 1.0
+    C[2, 1:m] = pd.strain_gain
+    C[3, 1:m] = pd.tip_gain
+    C[4, 0] = 1.0
+    C[4, 1:m] = np.asarray(pd.tip_gain) / pd.length
+    return C
+
 def plant_data_from_model(model, n_modes: int | None = None) -> PlantData:
     """Extract :class:`PlantData` from a :class:`fltune.model.Model` (its clamped-payload basis).
 
@@ -117,13 +129,7 @@ def plant_ss(pd: PlantData):
     Bq[0, 0] = 1.0
     B1 = np.vstack([np.zeros((m, 1)), Minv @ Bq])
     B = np.hstack([B1, B1])
-    C = np.zeros((5, 2 * m))
-    C[0, 0] = 1.0
-    C[1, m] = 1.0
-    C[2, 1:m] = pd.strain_gain
-    C[3, 1:m] = pd.tip_gain
-    C[4, 0] = 1.0
-    C[4, 1:m] = np.asarray(pd.tip_gain) / pd.length
+    C = _output_matrix(pd, m)
     return ct.ss(A, B, C, np.zeros((5, 2)), inputs=["tau", "tau_dist"],
                  outputs=["theta", "theta_dot", "strain", "tip_deflection", "tip_angle"],
                  states=["theta"] + [f"eta{j + 1}" for j in range(n)]
@@ -439,13 +445,7 @@ def plant_matrices(pd: PlantData) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     A[m:, m:] = -Minv * D[None, :]
     B = np.zeros((2 * m, 2))
     B[m:, 0] = B[m:, 1] = Minv[:, 0]
-    C = np.zeros((5, 2 * m))
-    C[0, 0] = 1.0
-    C[1, m] = 1.0
-    C[2, 1:m] = pd.strain_gain
-    C[3, 1:m] = pd.tip_gain
-    C[4, 0] = 1.0
-    C[4, 1:m] = np.asarray(pd.tip_gain) / pd.length
+    C = _output_matrix(pd, m)
     return A, B, C
 
 
