@@ -243,3 +243,25 @@ def test_bench_monte_carlo(params):
     print(f"  2 workers, warm cluster: {w_warm:6.1f} s = {n1k / w_warm:6.1f} samples/s "
           f"(client wall time, scheduling included)")
     print(f"  scaling once started   : x{(n1k / w_warm) / (n1k / w_serial):.2f} of one core (ideal x2.00)")
+    print(f"  this machine's ceiling : x{_machine_ceiling():.2f} (two processes of pure Python arithmetic "
+          f"against one, same run)")
+
+
+def _spin(n: int) -> float:
+    s = 0.0
+    for i in range(n):
+        s += i * 0.5
+    return s
+
+
+def _machine_ceiling(n: int = 20_000_000) -> float:
+    """What two processes get over one on this machine for CPU-bound work with no communication."""
+    import multiprocessing
+    t = time.perf_counter()
+    _spin(n)
+    one = time.perf_counter() - t
+    with multiprocessing.get_context("fork").Pool(2) as pool:
+        t = time.perf_counter()
+        pool.map(_spin, [n, n])
+        two = time.perf_counter() - t
+    return 2.0 * one / two
