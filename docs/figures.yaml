@@ -444,7 +444,7 @@ figures:
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
    text: "| Monte Carlo on 2 local Dask workers, N = 1000, compute after start-up |", label: "2 local Dask workers"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
-   text: "| `fltune design`, paper recipe, wall (imports of its libraries: 1.42 s) |", label: "design / imports"}
+   text: "| `fltune design`, paper recipe, wall (imports of its libraries: 1.27 s) |", label: "design / imports"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
    text: "| `fltune design --pid auto`, wall |", label: "--pid auto x"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
@@ -474,21 +474,29 @@ figures:
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
    text: "| everything else (`prepare`, unpacking the outputs, scheduling) |", label: "rest (prepare, unpack, scheduling)"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
-   text: "**Two workers.** The same benchmark, with N = 1000, gives 95-99 samples/s on one core in-process and", label: "1 core, in-process"}
+   text: "**Two workers.** The same benchmark, with N = 1000 on the idle machine (20:02, load 1.3), gives 99.1", label: "1 core, in-process"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
-   text: "150 samples/s of compute on 2 local Dask workers once their start-up is done (1.6-1.7 s, reported", label: "worker start-up"}
+   text: "samples/s on one core in-process and 160.8 samples/s of compute on 2 local Dask workers once their", label: "worker start-up"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
-   text: "apart). That is x1.52-1.59, not the near-linear scaling asked for, and it was measured while two other", label: "scaling, new cluster"}
+   text: "start-up is done (1.5 s, reported apart): x1.62. A kept cluster whose workers were warmed by a first", label: "scaling, new cluster"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
-   text: "jobs used the machine. The client process used 0.9 s of CPU for 600 samples", label: "2 local Dask workers"}
+   text: "run (plant structure built, compiled loop loaded) gives 161.9 samples/s, x1.63, so the loss is not the", label: "2 workers, warm cluster"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "workers' first task. The machine itself gives x2.02 to two processes of pure arithmetic in the same", label: "this machine's ceiling"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "scheduler and the client share the 2 cores with the workers (the client used 0.9 s of CPU for 600", label: "2 local Dask workers"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
-   text: "- **Stage times** (round 3, as tune prints them): identify 0.3 s, design 1.5 s, design (other gains)", label: "tune stages"}
+   text: "- **Stage times** (last round, as tune prints them): identify 0.3 s, design 1.5 s, design (other", label: "tune stages"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
-   text: "1.7 s, verify 2.0 s, report 2.6 s, verify (other gains) 1.0 s.", label: "tune stages"}
+   text: "gains) 1.8 s, verify 2.2 s, report 2.4 s, verify (other gains) 0.9 s.", label: "tune stages"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
-   text: "others. The process and its children used 12.9 s of CPU for 7.2 s of wall time.", label: "CPU incl. children"}
+   text: "overlap the others. The process and its children used 12.9 s of CPU for 7.1 s of wall time.", label: "CPU incl. children"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_sim_loops.py::test_bench_sim_loops,
+   text: "(medians of 3 for the commands, of 5 for the simulation loops): the simulation rows at 19:36 UTC, the", label: "interleaved rounds"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
-   text: "0.7-1.4), in the same rounds", label: "load average (1 min) after the runs"}
+   text: "command and Monte Carlo rows at 20:03-20:06 UTC", label: "load average (1 min) after the runs"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
+   text: "columns were measured on 16 Dec 2026 on an idle machine (load average 0.7-1.4), in the same rounds", label: "load average (1 min) after the runs"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
    text: "Simulations of one tune: 157 before, 131 after.", label: "tune stages"}
 # ---------------------------------------------------------------------------------- identification.md

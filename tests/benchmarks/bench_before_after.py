@@ -72,7 +72,8 @@ def _run(tree: Path, args: list[str], cwd: Path) -> tuple[float, float, str]:
 def _base_tree(tmp: Path) -> Path | None:
     if shutil.which("git") is None:
         return None
-    arch = subprocess.run(["git", "-C", str(ROOT), "archive", BASE, "fltune"], capture_output=True)
+    arch = subprocess.run(["git", "-C", str(ROOT), "archive", BASE, "fltune", "recipes"],
+                          capture_output=True)
     if arch.returncode != 0:
         return None
     dest = tmp / "base"
@@ -82,7 +83,7 @@ def _base_tree(tmp: Path) -> Path | None:
 
 
 def _one_round(tree: Path, tmp: Path) -> dict:
-    recipe = str(tree / "fltune" / "recipes" / "paper-al-beam.yaml")
+    recipe = str(tree / "recipes" / "paper-al-beam.yaml")     # fltune/recipes links here
     row = {}
     row["imports"] = _run(tree, ["-c", "import numpy, scipy, scipy.signal, scipy.optimize, control, "
                                        "casadi, cvxpy"], tmp)[:2]
