@@ -21,6 +21,7 @@ the serial one and with the tree before the change, ``git merge-base HEAD main``
 
 from __future__ import annotations
 
+import contextlib
 import os
 import time
 from typing import Any, Callable
@@ -52,6 +53,26 @@ def single_threaded() -> bool:
         return len(os.listdir("/proc/self/task")) == 1
     except OSError:
         return False
+
+
+@contextlib.contextmanager
+def _child_signals():
+    """The child's signal dispositions from the fork on (SIGINT ignored, SIGTERM default): set in the
+    parent around the fork, so that a SIGTERM from :meth:`Background.cancel` that arrives before the
+    child runs ``_child`` (still in multiprocessing's bootstrap) does not reach tune's handler there and
+    print a traceback. Main thread only (signal.signal); otherwise nothing is changed."""
+    import signal
+    import threading
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old_int = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    old_term = signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old_term)
+        signal.signal(signal.SIGINT, old_int)
 
 
 def _child(conn, fn: Callable, args: tuple, kwargs: dict) -> None:
@@ -88,7 +109,8 @@ class Background:
         ctx = multiprocessing.get_context("fork")
         self._recv, send = ctx.Pipe(duplex=False)
         self._proc = ctx.Process(target=_child, args=(send, fn, args, kwargs), daemon=True)
-        self._proc.start()
+        with _child_signals():
+            self._proc.start()
         send.close()
         self._done: tuple | None = None
         self.seconds = float("nan")     # the child's own wall time for fn
