@@ -78,7 +78,8 @@ def _child_signals():
 def _child(conn, fn: Callable, args: tuple, kwargs: dict) -> None:
     # the parent owns the interrupt (Ctrl-C reaches the whole process group): the child ignores
     # SIGINT and dies quietly on the SIGTERM of the parent's cancel(), instead of printing a
-    # traceback from tune's inherited handlers (review F3)
+    # traceback from tune's inherited handlers (review F3). _child_signals set the same in the
+    # parent around the fork (the bootstrap window); here it also holds for a fork from a thread.
     import signal
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)

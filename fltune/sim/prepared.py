@@ -119,24 +119,12 @@ def near_contact(x, n, on, side, geo, T) -> bool:
     return False
 
 
-def effects_with_backlash(model, scenario: Scenario) -> bool:
-    """Whether the plant of ``scenario`` models gear backlash (then ``prepare`` integrates it by RK4)."""
-    from .effects import resolve_effects
-    return bool(resolve_effects(model.robot, getattr(scenario, "plant_effects", "robot"),
-                                scenario.sensors).backlash)
-
-
 def prepare(model, controller, scenario: Scenario, *, substeps=None,
             friction_velocity_rad_s: float | None = None, integrator: str = "etd") -> Prepared:
     """The numbers every loop integrates. ``integrator``: "etd" (exponential, default) or "rk4"
     (fltune.sim.dynamics.INTEGRATORS); ``substeps`` as in :func:`fltune.sim.simulate`."""
     from .dynamics import (INTEGRATORS, build_plant, default_substeps, env_params,
                            etd_contact_substeps, etd_substeps, plant_params)
-    if integrator == "etd" and effects_with_backlash(model, scenario):
-        # the gear spring and its dead zone are not in the exponential step's linear part, and the hub
-        # side's effective inertia (the Schur complement of the mode block) makes the gear far stiffer
-        # than the remainder's step allows: a plant with backlash is integrated by RK4 (review F1)
-        integrator = "rk4"
     if integrator not in INTEGRATORS:
         raise InputError(f"must be one of {', '.join(INTEGRATORS)}, got {integrator!r}",
                          field="integrator")
@@ -144,6 +132,11 @@ def prepare(model, controller, scenario: Scenario, *, substeps=None,
     T = 1.0 / fs
     from .effects import resolve_effects
     effects = resolve_effects(model.robot, getattr(scenario, "plant_effects", "robot"), scenario.sensors)
+    if effects.backlash:
+        # the gear spring and its dead zone are not in the exponential step's linear part, and the hub
+        # side's effective inertia (the Schur complement of the mode block) makes the gear far stiffer
+        # than the remainder's step allows: a plant with backlash is integrated by RK4 (review F1)
+        integrator = "rk4"
     pp = plant_params(model, friction_velocity_rad_s, effects,
                       float(getattr(scenario.sensors, "anti_alias_hz", 0.0) or 0.0))
     lc = (2.0 * math.pi * float(scenario.sensors.load_cell_bandwidth_hz),

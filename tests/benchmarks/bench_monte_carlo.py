@@ -53,28 +53,13 @@ def params():
 
 
 # ------------------------------------------------------------------------------------ the old route
-def _legacy_roots(n, mu, j_bar, j_hub_bar=None, step=0.01, xtol=1e-14):
-    """The former eigenvalue scan: every grid cell in order, brentq on the array determinant."""
-    from scipy.optimize import brentq
-    from fltune.modal import frequency_determinant
-
-    def f(x):
-        return float(frequency_determinant(x, mu, j_bar, j_hub_bar))
-    upper, grid = 0.5, np.geomspace(1e-3, 0.5, 120, endpoint=False)
-    while True:
-        hi = upper + math.pi * (n + 2)
-        grid = np.concatenate([grid, np.arange(upper, hi, step)])
-        vals = frequency_determinant(grid, mu, j_bar, j_hub_bar)
-        roots = []
-        for i in range(len(grid) - 1):
-            a, b = vals[i], vals[i + 1]
-            if a == 0.0:
-                roots.append(float(grid[i]))
-            elif a * b < 0.0:
-                roots.append(brentq(f, grid[i], grid[i + 1], xtol=xtol, rtol=4 * np.finfo(float).eps))
-            if len(roots) >= n:
-                return np.array(roots[:n])
-        upper = hi
+def _legacy_roots(*args, **kwargs):
+    """The former eigenvalue scan (every grid cell in order, brentq on the array determinant): the
+    reference that tests/test_model_rebuild.py holds the new scan to."""
+    import sys
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from test_model_rebuild import _scan_reference
+    return _scan_reference(*args, **kwargs)
 
 
 def _legacy_nodes(length_m, panels=16, order=24):
