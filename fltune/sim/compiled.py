@@ -25,7 +25,7 @@ import numpy as np
 from .ccache import build_shared, compiler
 from .fast_controllers import identity_reference
 from .fast import loop_inputs, sample_function, unpack_outputs
-from .prepared import prepare
+from .prepared import loop_structure_key, prepare
 from .reference import simulate_reference
 from .results import SimResult
 
@@ -150,10 +150,7 @@ def _deflection_args(mirror):
 def build_compiled_loop(prep, mirror) -> CompiledLoop | None:
     """The compiled loop for this structure (in-process and on-disk cache), or None (no compiler or
     compilation failed)."""
-    key = (prep.pp.n, prep.n_obs, prep.n_push, prep.plant.sample_period_s, prep.substeps,
-           prep.substeps_free, prep.delay, prep.integrator, prep.plant.split_pieces, mirror.structure)
-    if prep.plant.effects.any:
-        key = key + (prep.plant.effects,)
+    key = loop_structure_key(prep, mirror)
     loop = _LOOPS.get(key)
     if loop is not None:
         return loop

@@ -370,6 +370,9 @@ class Plant:
         ef = self.effects = effects if effects is not None else PlantEffects()
         self.split_onset = bool(split_onset and n_obs)
         self.sample_period_s, self.substeps = float(sample_period_s), int(substeps)
+        #: everything this plant's functions depend on (the loop caches of fltune.sim.prepared use it)
+        self.cache_key = (n, n_obs, n_push, self.sample_period_s, self.substeps, self.split_onset, ef,
+                          integrator, self.exp_slot, self.split_pieces)
         lay = PlantLayout(n)
         self.layout = lay
         nq = n + 1

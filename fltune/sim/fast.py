@@ -154,11 +154,8 @@ def _compile(fun, name: str):
 
 def build_loop_function(prep, mirror, compile: bool = True):
     """The chunk function ``(X0, U[:, CHUNK], P) -> (X[:, CHUNK], Y[:, CHUNK])`` (cached)."""
-    key = (prep.pp.n, prep.n_obs, prep.n_push, prep.plant.sample_period_s, prep.substeps,
-           prep.substeps_free, prep.delay, prep.integrator, prep.plant.split_pieces,
-           mirror.structure, compile)
-    if prep.plant.effects.any:
-        key = key + (prep.plant.effects,)
+    from .prepared import loop_structure_key
+    key = (loop_structure_key(prep, mirror), bool(compile))
     f = _FUNCS.get(key)
     if f is not None:
         return f
