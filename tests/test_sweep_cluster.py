@@ -185,6 +185,12 @@ def test_verify_monte_carlo_on_the_scheduler_equals_serial(cluster, paper_recipe
     assert json.dumps(serial, sort_keys=True) == json.dumps(dist, sort_keys=True)   # NaN-safe equality
     rob = serial["scenarios"]["robustness"]
     assert rob["n_samples"] == rob["n_corners"] + 6
+    # plain ``dask worker``s start with the nanny's MALLOC_TRIM_THRESHOLD_=65536; the warm-up plugin
+    # raised glibc's trim threshold on each (fltune.scale.worker_env)
+    from fltune.scale.engine import _worker_info
+    info = client.run(_worker_info)
+    assert client.run(lambda: os.environ.get("MALLOC_TRIM_THRESHOLD_")) == {w: "65536" for w in info}
+    assert {w: i["malloc_trim"] for w, i in info.items()} == {w: "raised" for w in info}
 
 
 def test_bad_scheduler_is_exit_2_before_any_work(tmp_path, paper_recipe):

@@ -10,9 +10,12 @@ Three ways to run, one code path for the caller:
   + ``dask worker``, dask-jobqueue on SLURM/PBS, dask-kubernetes). The workers must have the same
   fltune installed.
 
-Tasks are coarse: items are grouped into batches (one task each), so that the scheduler's per-task
-overhead (~1 ms) stays small against the work. Worker start-up (imports of numpy, scipy, control,
-casadi, the simulator) is paid once per worker process by a worker plugin (:class:`Warmup`), and the
+Tasks are coarse: items are grouped into batches (one task each, sizes falling towards the end, see
+:func:`_batches`), so that the scheduler's and the client's few ms per task stay small against the
+work. The workers of fltune's own LocalClusters run with the settings of
+:mod:`fltune.scale.worker_env` (glibc's own malloc thresholds, no statistical profiler, slower
+background monitors). Worker start-up (imports of numpy, scipy, control, casadi, the simulator) is
+paid once per worker process by a worker plugin (:class:`Warmup`), and the
 per-process caches of the callee (e.g. the nominal model in :mod:`fltune.stages.verify.runner`) live as long
 as the worker. A worker lost mid-task (killed, out of memory, node gone) is handled by the scheduler,
 which reassigns its tasks to the other workers (up to ``distributed.scheduler.allowed-failures``
@@ -47,12 +50,13 @@ WARM_MODULES = ("numpy", "scipy.signal", "scipy.linalg", "control", "casadi", "f
                 "fltune.stages.design", "fltune.sim", "fltune.control", "fltune.stages.verify.runner",
                 "fltune.scale.points")
 
-#: Target number of tasks per worker when the batch size is automatic (load balance vs overhead).
-TASKS_PER_WORKER = 4
-#: Largest automatic batch: ~16 Monte Carlo samples (about 1 s of work) per task keeps the
-#: scheduler's ~1 ms per task negligible, balances workers that get unequal CPU shares, and bounds
-#: the work a lost worker takes with it.
-MAX_BATCH = 16
+#: Automatic batch size (guided self-scheduling, :func:`_batches`): each batch takes the remaining
+#: items over ``TASKS_PER_WORKER`` times the worker count, so the first batches are large (little
+#: per-task overhead) and the last ones small (the workers finish together).
+TASKS_PER_WORKER = 2
+#: Largest automatic batch: 64 Monte Carlo samples (about 0.6 s of work) keep the scheduler's and the
+#: client's few ms per task under 1 %, and bound the work a lost worker takes with it.
+MAX_BATCH = 64
 
 _AMBIENT: dict[str, Any] = {"scheduler": None, "workers": None}
 
@@ -149,19 +153,37 @@ def describe_scheduler(scheduler: str | None, workers: int | None, n_items: int,
 
 
 class _WarmupBase:
-    """Worker start-up, once per worker process (a ``distributed.WorkerPlugin``)."""
+    """Worker start-up, once per worker process (a ``distributed.WorkerPlugin``).
+
+    Parameters
+    ----------
+    modules : sequence of str
+        Imported at start-up (default :data:`WARM_MODULES`).
+    env : dict, optional
+        Environment variables set on the worker unless already set (the BLAS thread counts).
+    relax_malloc_trim : bool
+        Raise glibc's trim threshold when the nanny set ``MALLOC_TRIM_THRESHOLD_`` low
+        (:func:`fltune.scale.worker_env.relax_malloc_trim`); the worker's ``malloc_trim`` state says
+        what was done.
+    """
 
     name = "fltune-warmup"
 
-    def __init__(self, modules: Sequence[str] = WARM_MODULES, env: dict | None = None):
+    def __init__(self, modules: Sequence[str] = WARM_MODULES, env: dict | None = None,
+                 relax_malloc_trim: bool = True):
         self.modules = tuple(modules)
         self.env = dict(env or {})
+        self.relax_malloc_trim = bool(relax_malloc_trim)
 
     def setup(self, worker=None):
         import importlib
         import os
+
+        from .worker_env import relax_malloc_trim
         for k, v in self.env.items():
             os.environ.setdefault(k, v)
+        _WORKER_STATE["malloc_trim"] = relax_malloc_trim() if getattr(self, "relax_malloc_trim", True) \
+            else "left"
         t = time.perf_counter()
         for m in self.modules:
             try:
@@ -199,15 +221,28 @@ def _run_batch(fn: Callable, batch: list) -> list:
 
 def _worker_info() -> dict:
     import os
-    return {"pid": os.getpid(), "warmup_s": _WORKER_STATE.get("warmup_s")}
+    return {"pid": os.getpid(), "warmup_s": _WORKER_STATE.get("warmup_s"),
+            "malloc_trim": _WORKER_STATE.get("malloc_trim")}
 
 
 def _batches(items: list, n_workers: int, batch_size: int | None) -> list[list]:
+    """``(index, item)`` pairs in consecutive batches, one task each.
+
+    ``batch_size`` given: batches of that size. Automatic (None): guided self-scheduling, each batch
+    ``ceil(remaining / (TASKS_PER_WORKER * n_workers))`` items, at most :data:`MAX_BATCH`: sizes fall
+    towards the end (for 1057 samples on 2 workers: 64 x 13, then 57, 42, 32, 24, ..., 1: 30 tasks),
+    so that the last batches are short and no worker waits long for the other at the end.
+    """
     indexed = list(enumerate(items))
-    if batch_size is None:
-        batch_size = min(MAX_BATCH, max(1, math.ceil(len(items) / (TASKS_PER_WORKER * max(1, n_workers)))))
-    b = max(1, int(batch_size))
-    return [indexed[k:k + b] for k in range(0, len(indexed), b)]
+    if batch_size is not None:
+        b = max(1, int(batch_size))
+        return [indexed[k:k + b] for k in range(0, len(indexed), b)]
+    out, k, share = [], 0, TASKS_PER_WORKER * max(1, int(n_workers))
+    while k < len(indexed):
+        b = min(MAX_BATCH, max(1, math.ceil((len(indexed) - k) / share)))
+        out.append(indexed[k:k + b])
+        k += b
+    return out
 
 
 def _quiet_logs():
@@ -217,14 +252,17 @@ def _quiet_logs():
 
 
 def _local_config(timeout: float | None) -> dict:
-    """dask config of a LocalCluster that keeps a time limit: the scheduler sends a 1-thread worker
-    one task at a time (a task queued on a worker behind a hung one would wait for its restart), and
-    does not drop a worker whose event loop a hung task blocks (no heartbeat) before the time limit
-    restarts it (a dropped hung worker could not be restarted)."""
-    if timeout is None:
-        return {}
-    return {"distributed.scheduler.worker-saturation": 1.0,
-            "distributed.scheduler.worker-ttl": f"{max(300.0, 2.0 * timeout + 60.0):.0f}s"}
+    """dask config of fltune's LocalClusters: the worker settings of :mod:`fltune.scale.worker_env`,
+    and with a time limit, a scheduler that sends a 1-thread worker one task at a time (a task queued
+    on a worker behind a hung one would wait for its restart) and does not drop a worker whose event
+    loop a hung task blocks (no heartbeat) before the time limit restarts it (a dropped hung worker
+    could not be restarted)."""
+    from .worker_env import LOCAL_CLUSTER_CONFIG
+    cfg = dict(LOCAL_CLUSTER_CONFIG)
+    if timeout is not None:
+        cfg.update({"distributed.scheduler.worker-saturation": 1.0,
+                    "distributed.scheduler.worker-ttl": f"{max(300.0, 2.0 * timeout + 60.0):.0f}s"})
+    return cfg
 
 
 @contextlib.contextmanager
@@ -244,7 +282,7 @@ def _client(scheduler: str, workers: int | None, stats: dict, timeout: float | N
             from distributed import LocalCluster
             with dask.config.set(_local_config(timeout)):
                 cluster = LocalCluster(n_workers=max(1, int(workers or 1)), threads_per_worker=1,
-                                       processes=True, dashboard_address=":0", silence_logs=logging.CRITICAL)
+                                       processes=True, dashboard_address=None, silence_logs=logging.CRITICAL)
             client = Client(cluster)
         else:
             _reachable(scheduler)
@@ -304,8 +342,8 @@ def map_ordered(fn: Callable[[Any], Any], items: Iterable[Any], *, scheduler: st
         workers kept dying (``distributed.KilledWorker``) or the cluster went away; without it the
         exception propagates.
     batch_size : int, optional
-        Items per task (default: about ``TASKS_PER_WORKER`` tasks per worker, at most ``MAX_BATCH``
-        items each).
+        Items per task (default: guided, falling sizes of at most ``MAX_BATCH`` items, see
+        :func:`_batches`).
     stats : dict, optional
         Filled with ``mode``, ``n_workers``, ``startup_s`` (cluster start / connection and worker
         warm-up), ``compute_s`` and ``n_tasks``; with a time limit also ``timed_out`` (item indices),

@@ -13,14 +13,21 @@ Prints, from the same run:
   the ratio of the medians, the marginal rate per Monte Carlo sample (the corners, run once, taken
   out: ``(t(N) - t(0)) / N``), and where the new route's CPU time goes (simulation loop, model,
   linear, metrics, the rest);
-- 2 local Dask workers on N samples (default 1000, ``FLTUNE_BENCH_MC_N``; 0 skips it): the workers'
-  start-up (cluster, imports, warm-up plugin) apart from the compute, and the compute rate against one
-  core.
+- 2 local Dask workers on N samples (default 1000, ``FLTUNE_BENCH_MC_N``; 0 skips it):
+  * a new cluster: the workers' start-up (cluster, imports, warm-up plugin) apart from the compute;
+  * a kept, warmed cluster with fltune's worker settings (:mod:`fltune.scale.worker_env`), its runs
+    interleaved with one-core runs: the medians of the whole run's wall time and of the engine's
+    compute time (the client's connection and plugin registration apart), and the task thread's CPU
+    per sample beside the in-process one;
+  * the same with Dask's worker defaults (a plain ``dask worker``), with and without the warm-up
+    plugin's malloc setting;
+  * two ceilings: two independent processes running the in-process Monte Carlo at once (this
+    workload's), and two processes of pure Python arithmetic (this machine's).
 
 Targets (issue 15, issue 16): >= 60 samples/s on one core; near-linear 2-worker scaling for N >= 1000
 once the workers have started. Run: ``python -m pytest tests/benchmarks/bench_monte_carlo.py -s``
-(``FLTUNE_BENCH_MC_SERIAL`` samples per timed run, default 100; ``FLTUNE_BENCH_MC_ROUNDS`` interleaved
-rounds, default 2).
+(``FLTUNE_BENCH_MC_SERIAL`` samples per timed one-core run, default 100, 0 skips those rows;
+``FLTUNE_BENCH_MC_ROUNDS`` interleaved rounds, default 2).
 """
 
 from __future__ import annotations
@@ -150,7 +157,14 @@ def split():
 
 
 def test_bench_monte_carlo(params):
-    from fltune.scale import engine
+    if N_SERIAL > 0:
+        _one_core(params)
+    if N_SCALE > 0:
+        _scaling(params)
+
+
+def _one_core(params):
+    """The one-core rows: old route against new, interleaved; the marginal rate; where the time goes."""
     from fltune.stages.verify import runner
 
     rates = {True: [], False: []}
@@ -197,15 +211,19 @@ def test_bench_monte_carlo(params):
     print(f"    {'rest (prepare, unpack, scheduling)':38s} {rest:6.2f} s  {100 * rest / cpu:5.1f} %  "
           f"{1e3 * rest / n:6.2f} ms/sample")
 
-    if N_SCALE <= 0:
-        return
-    _, w_serial, _ = _timed(params, N_SCALE, False)
+
+def _scaling(params):
+    """The 2-worker rows: a new cluster (start-up apart), a kept warm cluster interleaved with one-core
+    runs (medians), the same warm cluster with Dask's default worker settings, and the ceilings."""
+    from fltune.scale import engine
     from fltune.stages.verify import run_verify
+
+    _, w_serial, _ = _timed(params, N_SCALE, False)
     r2 = run_verify(params, scenarios=["robustness"], monte_carlo=N_SCALE, jobs=2, linear=False)
     n1k = r2.scenarios["robustness"]["n_samples"]
     st = dict(engine.LAST_STATS)
     comp = st.get("compute_s", math.nan)
-    print(f"\n{N_SCALE} samples ({n1k} runs incl. payload corners):")
+    print(f"\n{N_SCALE} samples ({n1k} runs incl. payload corners), load average {os.getloadavg()[0]:.1f}:")
     print(f"  1 core, in-process     : {w_serial:6.1f} s = {n1k / w_serial:6.1f} samples/s")
     print(f"  2 local Dask workers   : worker start-up {st.get('startup_s', float('nan')):.1f} s "
           f"(cluster + imports + warm-up, paid once), compute {comp:.1f} s = {n1k / comp:6.1f} samples/s "
@@ -213,23 +231,136 @@ def test_bench_monte_carlo(params):
     print(f"  scaling, new cluster   : x{(n1k / comp) / (n1k / w_serial):.2f} of one core (ideal x2.00; "
           f"{os.cpu_count()} cores on this machine, shared; each worker's first task builds its "
           f"plant structure and loads the compiled loop)")
-    # once started: one cluster kept for two runs, the first one warms every worker's caches (plant
-    # structure, compiled loop, nominal geometry), the second is timed
+    ratios, compute, rates = [], [], []
+    for rnd in range(max(1, ROUNDS)):               # one core and 2 warm workers, interleaved
+        _, w1, c1 = _timed(params, N_SCALE, False)
+        k1 = engine.LAST_STATS["compute_s"]
+        w2, r3, cpu = _warm_cluster(params, "fltune")
+        k2 = engine.LAST_STATS["compute_s"]
+        assert r3.scenarios["robustness"]["worst"] == r2.scenarios["robustness"]["worst"]   # same physics
+        ratios.append(w1 / w2)
+        compute.append(k1 / k2)
+        rates.append((n1k / w1, n1k / w2, cpu, c1 / n1k))
+    one, two, cpu, cpu1 = (statistics.median(r[k] for r in rates) for k in range(4))
+    print(f"  2 workers, warm cluster: {two:6.1f} samples/s against {one:6.1f} on one core (medians of "
+          f"{len(rates)} interleaved rounds; client wall time, scheduling included)")
+    print(f"  scaling once started   : x{statistics.median(ratios):.2f} of one core in wall time (median; "
+          f"rounds " + ", ".join(f"x{r:.2f}" for r in ratios) + "; ideal x2.00)")
+    print(f"  scaling, compute only  : x{statistics.median(compute):.2f} (median; rounds "
+          + ", ".join(f"x{r:.2f}" for r in compute) + "; the engine's compute time: task preparation "
+          f"and the client's connection apart)")
+    print(f"  task-thread CPU        : {1e3 * cpu:.2f} ms/sample on the workers against "
+          f"{1e3 * cpu1:.2f} ms/sample in-process (process CPU)")
+    for settings, label in (("external", "plain `dask worker`s   : Dask's worker defaults (profiler on), the "
+                                          "warm-up plugin raising glibc's trim threshold"),
+                            ("dask", "Dask's defaults alone  : MALLOC_TRIM_THRESHOLD_=65536 and the profiler on "
+                                     "(fltune before this change)")):
+        w2d, _, cpud = _warm_cluster(params, settings)
+        name, what = label.split(":", 1)
+        print(f"  {name}: {n1k / w2d:6.1f} samples/s, {1e3 * cpud:.2f} ms/sample task-thread CPU ({what.strip()})")
+    plain = _two_plain_processes(params)
+    print(f"  ceiling, this workload : x{plain:.2f} (two independent processes each running the same "
+          f"in-process Monte Carlo at once, against one alone)")
+    print(f"  ceiling, this machine  : x{_machine_ceiling():.2f} (two processes of pure Python arithmetic "
+          f"against one, same run)")
+
+
+def _task_thread_timer():
+    """Worker side: wrap the engine's batch runner so that it adds up its thread's CPU time."""
+    import time as _t
+
+    from fltune.scale import engine as _e
+    real = getattr(_e._run_batch, "__wrapped__", _e._run_batch)
+    acc = _e._WORKER_STATE.setdefault("bench_cpu", [0.0, 0])
+    acc[:] = [0.0, 0]
+
+    def timed(fn, batch):
+        c = _t.thread_time()
+        try:
+            return real(fn, batch)
+        finally:
+            acc[0] += _t.thread_time() - c
+            acc[1] += len(batch)
+    timed.__wrapped__ = real
+    _e._run_batch = timed
+    return True
+
+
+def _task_thread_cpu():
+    from fltune.scale import engine as _e
+    return tuple(_e._WORKER_STATE.get("bench_cpu", (0.0, 0)))
+
+
+def _warm_cluster(params, settings: str):
+    """One kept LocalCluster of 2 workers, warmed by a short run, then timed on N_SCALE samples.
+
+    ``settings``: ``"fltune"`` (the worker settings of fltune's own clusters), ``"external"`` (Dask's
+    worker defaults, as a plain ``dask worker`` runs, with fltune's warm-up plugin) or ``"dask"`` (Dask's
+    defaults and a warm-up plugin that leaves malloc alone). Returns (wall s, result, task-thread CPU s
+    per sample)."""
+    import dask
     from distributed import Client, LocalCluster
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as lc, \
+
+    from fltune.scale import engine
+    from fltune.stages.verify import run_verify
+    cfg = engine._local_config(None) if settings == "fltune" else {}
+    with dask.config.set(cfg), LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                            dashboard_address=None) as lc, \
             Client(lc) as client, engine.use_scheduler(lc.scheduler_address):
-        client.register_plugin(engine.__getattr__("Warmup")(env={"OPENBLAS_NUM_THREADS": "1"}),
+        client.register_plugin(engine.__getattr__("Warmup")(env={"OPENBLAS_NUM_THREADS": "1"},
+                                                            relax_malloc_trim=settings != "dask"),
                                name="fltune-warmup")
         run_verify(params, scenarios=["robustness"], monte_carlo=40, linear=False)      # warm both workers
+        client.run(_task_thread_timer)
         t = time.perf_counter()
-        r3 = run_verify(params, scenarios=["robustness"], monte_carlo=N_SCALE, linear=False)
-        w_warm = time.perf_counter() - t
-    assert r3.scenarios["robustness"]["worst"] == r2.scenarios["robustness"]["worst"]   # same physics
-    print(f"  2 workers, warm cluster: {w_warm:6.1f} s = {n1k / w_warm:6.1f} samples/s "
-          f"(client wall time, scheduling included)")
-    print(f"  scaling once started   : x{(n1k / w_warm) / (n1k / w_serial):.2f} of one core (ideal x2.00)")
-    print(f"  this machine's ceiling : x{_machine_ceiling():.2f} (two processes of pure Python arithmetic "
-          f"against one, same run)")
+        r = run_verify(params, scenarios=["robustness"], monte_carlo=N_SCALE, linear=False)
+        wall = time.perf_counter() - t
+        spent = client.run(_task_thread_cpu).values()
+    cpu, n = sum(c for c, _ in spent), sum(k for _, k in spent)
+    return wall, r, cpu / max(n, 1)
+
+
+#: a child of :func:`_two_plain_processes` (argv: params pickle, start-signal path, N)
+_PLAIN_CHILD = """
+import os, pickle, sys, time
+from fltune.stages.verify import run_verify
+params = pickle.load(open(sys.argv[1], "rb"))
+run_verify(params, scenarios=["robustness"], monte_carlo=40, linear=False)
+print("ready", flush=True)
+while not os.path.exists(sys.argv[2]):
+    time.sleep(0.005)
+t = time.perf_counter()
+r = run_verify(params, scenarios=["robustness"], monte_carlo=int(sys.argv[3]), linear=False)
+print(r.scenarios["robustness"]["n_samples"] / (time.perf_counter() - t), flush=True)
+"""
+
+
+def _two_plain_processes(params) -> float:
+    """This workload's own ceiling: two independent processes run the in-process Monte Carlo at the same
+    time; their summed rate over one such process's rate alone (measured first)."""
+    import pickle
+    import subprocess
+    import sys
+    import tempfile
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
+    rates = []
+    with tempfile.TemporaryDirectory() as tmp:
+        pk = os.path.join(tmp, "params.pkl")
+        with open(pk, "wb") as f:
+            pickle.dump(params, f)
+        for n_proc in (1, 2):
+            go = os.path.join(tmp, f"go{n_proc}")
+            procs = [subprocess.Popen([sys.executable, "-c", _PLAIN_CHILD, pk, go, str(N_SCALE)], env=env,
+                                      stdout=subprocess.PIPE, text=True) for _ in range(n_proc)]
+            try:
+                for p in procs:
+                    assert p.stdout.readline().strip() == "ready"
+                Path(go).touch()
+                rates.append([float(p.stdout.readline()) for p in procs])
+            finally:
+                for p in procs:
+                    p.wait(timeout=120)
+    return sum(rates[1]) / rates[0][0]
 
 
 def _spin(n: int) -> float:
