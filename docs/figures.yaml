@@ -441,8 +441,6 @@ figures:
    text: "| Monte Carlo, robustness scenario, one core, N = 100 + 19 corners |", label: "Monte Carlo N=100 (+19 corners)"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
    text: "| same, marginal rate of a Monte Carlo sample (corners' fixed cost out) |", label: "marginal"}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
-   text: "| Monte Carlo on 2 local Dask workers, N = 1000, compute after start-up |", label: "2 local Dask workers"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
    text: "| `fltune design`, paper recipe, wall (imports of its libraries: 1.27 s) |", label: "design / imports"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
@@ -474,17 +472,25 @@ figures:
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
    text: "| everything else (`prepare`, unpacking the outputs, scheduling) |", label: "rest (prepare, unpack, scheduling)"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
-   text: "**Two workers.** The same benchmark, with N = 1000 on the idle machine (20:02, load 1.3), gives 99.1", label: "1 core, in-process"}
+   text: "| Monte Carlo on 2 local Dask workers, N = 1000, kept cluster after start-up |", label: "scaling once started"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
-   text: "samples/s on one core in-process and 160.8 samples/s of compute on 2 local Dask workers once their", label: "worker start-up"}
+   text: "| fltune's settings (guided batches; worker settings below) |", label: "fltune's settings"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
-   text: "start-up is done (1.5 s, reported apart): x1.62. A kept cluster whose workers were warmed by a first", label: "scaling, new cluster"}
+   text: "| guided batches, Dask's worker defaults |", label: "Dask's worker defaults"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
-   text: "run (plant structure built, compiled loop loaded) gives 161.9 samples/s, x1.63, so the loss is not the", label: "2 workers, warm cluster"}
+   text: "| before: batches of at most 16, Dask's worker defaults |", label: "before (batches of <= 16, Dask's defaults)"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
-   text: "workers' first task. The machine itself gives x2.02 to two processes of pure arithmetic in the same", label: "this machine's ceiling"}
+   text: "loops, x1.76 (its start-up, 1.7 s, reported apart).", label: "scaling, new cluster"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
-   text: "scheduler and the client share the 2 cores with the workers (the client used 0.9 s of CPU for 600", label: "2 local Dask workers"}
+   text: "run. fltune's 2-worker Monte Carlo reaches 95 % of the first.", label: "ceiling, this workload"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "10.75 ms of CPU per sample under it against 9.96 ms without (x1.079), and 10.00 ms (x1.004)", label: "glibc trim threshold"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "- the profiler, ticks and monitors: an idle 2-worker cluster's client process used 3.4 % of a core", label: "idle 2-worker cluster"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "and each worker 2.0-2.1 % with Dask's defaults, against 1.6 % and 0.5-0.8 % with fltune's settings.", label: "idle 2-worker cluster"}
+- {page: docs/sweep.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "Carlo in-process takes about 8 % more CPU per sample under it", label: "glibc trim threshold"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
    text: "- **Stage times** (last round, as tune prints them): identify 0.3 s, design 1.5 s, design (other", label: "tune stages"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
@@ -645,7 +651,13 @@ exempt:
     the sweep engine's rules and defaults (the Monte Carlo batch size, the time-limit default of a
     verify point with 16 samples, Dask's restart grace period and worker-ttl default)
   pages: [docs/sweep.md]
-  texts: ["4 x", "3616 s", "4 s", "5 min"]
+  texts: ["4 x", "3616 s", "4 s", "5 min", "1 %"]
+- class: rule
+  reason: >-
+    Dask's worker defaults and the settings fltune's LocalClusters use instead (fltune/scale/worker_env.py):
+    configuration values, not measurements
+  pages: [docs/sweep.md]
+  texts: ["10 ms", "20 ms", "500 ms", "100 ms", "200 ms", "2 s"]
 - class: input
   reason: >-
     the paper recipe's inputs quoted beside the scenario geometry and the results (V, F, L, the nominal

@@ -231,33 +231,36 @@ def _scaling(params):
     print(f"  scaling, new cluster   : x{(n1k / comp) / (n1k / w_serial):.2f} of one core (ideal x2.00; "
           f"{os.cpu_count()} cores on this machine, shared; each worker's first task builds its "
           f"plant structure and loads the compiled loop)")
-    ratios, compute, rates = [], [], []
-    for rnd in range(max(1, ROUNDS)):               # one core and 2 warm workers, interleaved
+    settings = (("fltune", "fltune's settings"),
+                ("dask", "Dask's worker defaults"),
+                ("before", "before (batches of <= 16, Dask's defaults)"))
+    rows = {k: [] for k, _ in settings}
+    for rnd in range(max(1, ROUNDS)):       # one core, then each 2-worker setting, interleaved
         _, w1, c1 = _timed(params, N_SCALE, False)
         k1 = engine.LAST_STATS["compute_s"]
-        w2, r3, cpu = _warm_cluster(params, "fltune")
-        k2 = engine.LAST_STATS["compute_s"]
-        assert r3.scenarios["robustness"]["worst"] == r2.scenarios["robustness"]["worst"]   # same physics
-        ratios.append(w1 / w2)
-        compute.append(k1 / k2)
-        rates.append((n1k / w1, n1k / w2, cpu, c1 / n1k))
-    one, two, cpu, cpu1 = (statistics.median(r[k] for r in rates) for k in range(4))
-    print(f"  2 workers, warm cluster: {two:6.1f} samples/s against {one:6.1f} on one core (medians of "
-          f"{len(rates)} interleaved rounds; client wall time, scheduling included)")
-    print(f"  scaling once started   : x{statistics.median(ratios):.2f} of one core in wall time (median; "
-          f"rounds " + ", ".join(f"x{r:.2f}" for r in ratios) + "; ideal x2.00)")
-    print(f"  scaling, compute only  : x{statistics.median(compute):.2f} (median; rounds "
-          + ", ".join(f"x{r:.2f}" for r in compute) + "; the engine's compute time: task preparation "
-          f"and the client's connection apart)")
-    print(f"  task-thread CPU        : {1e3 * cpu:.2f} ms/sample on the workers against "
-          f"{1e3 * cpu1:.2f} ms/sample in-process (process CPU)")
-    for settings, label in (("external", "plain `dask worker`s   : Dask's worker defaults (profiler on), the "
-                                          "warm-up plugin raising glibc's trim threshold"),
-                            ("dask", "Dask's defaults alone  : MALLOC_TRIM_THRESHOLD_=65536 and the profiler on "
-                                     "(fltune before this change)")):
-        w2d, _, cpud = _warm_cluster(params, settings)
-        name, what = label.split(":", 1)
-        print(f"  {name}: {n1k / w2d:6.1f} samples/s, {1e3 * cpud:.2f} ms/sample task-thread CPU ({what.strip()})")
+        for key, _ in settings:
+            w2, r3, cpu = _warm_cluster(params, key)
+            k2 = engine.LAST_STATS["compute_s"]
+            assert r3.scenarios["robustness"]["worst"] == r2.scenarios["robustness"]["worst"]   # same physics
+            rows[key].append((w1 / w2, k1 / k2, n1k / w2, n1k / w1, cpu, c1 / n1k, engine.LAST_STATS["n_tasks"]))
+    med = {k: [statistics.median(r[i] for r in v) for i in range(6)] for k, v in rows.items()}
+    f = med["fltune"]
+    print(f"  2 workers, warm cluster: {f[2]:6.1f} samples/s against {f[3]:6.1f} on one core (medians of "
+          f"{max(1, ROUNDS)} interleaved rounds; client wall time, scheduling included)")
+    print(f"  scaling once started   : x{f[0]:.2f} of one core in wall time (median; rounds "
+          + ", ".join(f"x{r[0]:.2f}" for r in rows["fltune"]) + "; ideal x2.00)")
+    print(f"  scaling, compute only  : x{f[1]:.2f} (median; rounds "
+          + ", ".join(f"x{r[1]:.2f}" for r in rows["fltune"]) + "; the engine's compute time: task "
+          f"preparation and the client's connection apart)")
+    print(f"  task-thread CPU        : {1e3 * f[4]:.2f} ms/sample on the workers against "
+          f"{1e3 * f[5]:.2f} ms/sample in-process (process CPU)")
+    print("  warm 2-worker settings : scaling in wall time (median, rounds), task-thread CPU, tasks")
+    for key, label in settings:
+        m = med[key]
+        print(f"    {label:44s} x{m[0]:.2f} (" + ", ".join(f"x{r[0]:.2f}" for r in rows[key])
+              + f"), {1e3 * m[4]:.2f} ms/sample, {rows[key][-1][6]} tasks")
+    _malloc_rows(params)
+    _idle_rows()
     plain = _two_plain_processes(params)
     print(f"  ceiling, this workload : x{plain:.2f} (two independent processes each running the same "
           f"in-process Monte Carlo at once, against one alone)")
@@ -294,21 +297,27 @@ def _task_thread_cpu():
 def _warm_cluster(params, settings: str):
     """One kept LocalCluster of 2 workers, warmed by a short run, then timed on N_SCALE samples.
 
-    ``settings``: ``"fltune"`` (the worker settings of fltune's own clusters), ``"external"`` (Dask's
-    worker defaults, as a plain ``dask worker`` runs, with fltune's warm-up plugin) or ``"dask"`` (Dask's
-    defaults and a warm-up plugin that leaves malloc alone). Returns (wall s, result, task-thread CPU s
-    per sample)."""
+    ``settings``: ``"fltune"`` (the worker settings of fltune's own clusters), ``"dask"`` (Dask's
+    defaults and a warm-up plugin that leaves malloc alone) or ``"before"`` (that, and the batches
+    before guided batching: ``min(16, ceil(N / (4 x workers)))`` runs each). Returns (wall s, result,
+    task-thread CPU s per sample)."""
     import dask
     from distributed import Client, LocalCluster
 
     from fltune.scale import engine
     from fltune.stages.verify import run_verify
     cfg = engine._local_config(None) if settings == "fltune" else {}
-    with dask.config.set(cfg), LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+    mp = pytest.MonkeyPatch()
+    if settings == "before":
+        mp.setattr(engine, "_batches", lambda items, n_workers, size: [
+            list(enumerate(items))[k:k + b] for b in [min(16, max(1, math.ceil(len(items) / (4 * n_workers))))]
+            for k in range(0, len(items), b)])
+    with contextlib.ExitStack() as undo, dask.config.set(cfg), LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                             dashboard_address=None) as lc, \
             Client(lc) as client, engine.use_scheduler(lc.scheduler_address):
+        undo.callback(mp.undo)
         client.register_plugin(engine.__getattr__("Warmup")(env={"OPENBLAS_NUM_THREADS": "1"},
-                                                            relax_malloc_trim=settings != "dask"),
+                                                            relax_malloc_trim=settings == "fltune"),
                                name="fltune-warmup")
         run_verify(params, scenarios=["robustness"], monte_carlo=40, linear=False)      # warm both workers
         client.run(_task_thread_timer)
@@ -320,47 +329,115 @@ def _warm_cluster(params, settings: str):
     return wall, r, cpu / max(n, 1)
 
 
-#: a child of :func:`_two_plain_processes` (argv: params pickle, start-signal path, N)
+#: a child process running the in-process Monte Carlo (argv: params pickle, start-signal path, N,
+#: "relax" to call relax_malloc_trim first); prints "ready", then "<samples/s> <CPU s per sample>"
 _PLAIN_CHILD = """
 import os, pickle, sys, time
+if len(sys.argv) > 4 and sys.argv[4] == "relax":
+    from fltune.scale.worker_env import relax_malloc_trim
+    relax_malloc_trim()
 from fltune.stages.verify import run_verify
 params = pickle.load(open(sys.argv[1], "rb"))
 run_verify(params, scenarios=["robustness"], monte_carlo=40, linear=False)
 print("ready", flush=True)
 while not os.path.exists(sys.argv[2]):
     time.sleep(0.005)
-t = time.perf_counter()
+t, c = time.perf_counter(), time.process_time()
 r = run_verify(params, scenarios=["robustness"], monte_carlo=int(sys.argv[3]), linear=False)
-print(r.scenarios["robustness"]["n_samples"] / (time.perf_counter() - t), flush=True)
+n = r.scenarios["robustness"]["n_samples"]
+print(n / (time.perf_counter() - t), (time.process_time() - c) / n, flush=True)
 """
+
+
+def _plain_processes(params, runs, n=None):
+    """Child processes of :data:`_PLAIN_CHILD`, all started together: ``runs`` is a list of
+    ``(extra environment, relax)``; returns ``[(samples/s, CPU s per sample)]``."""
+    import pickle
+    import subprocess
+    import sys
+    import tempfile
+    n = N_SCALE if n is None else n
+    with tempfile.TemporaryDirectory() as tmp:
+        pk = os.path.join(tmp, "params.pkl")
+        with open(pk, "wb") as f:
+            pickle.dump(params, f)
+        go = os.path.join(tmp, "go")
+        procs = []
+        for extra, relax in runs:
+            env = {k: v for k, v in os.environ.items() if k != "MALLOC_TRIM_THRESHOLD_"}
+            env.update({"OPENBLAS_NUM_THREADS": "1", **extra})
+            procs.append(subprocess.Popen([sys.executable, "-c", _PLAIN_CHILD, pk, go, str(n),
+                                           "relax" if relax else "-"], env=env, stdout=subprocess.PIPE,
+                                          text=True))
+        try:
+            for p in procs:
+                assert p.stdout.readline().strip() == "ready"
+            Path(go).touch()
+            out = [tuple(float(v) for v in p.stdout.readline().split()) for p in procs]
+        finally:
+            for p in procs:
+                p.wait(timeout=120)
+    return out
 
 
 def _two_plain_processes(params) -> float:
     """This workload's own ceiling: two independent processes run the in-process Monte Carlo at the same
     time; their summed rate over one such process's rate alone (measured first)."""
-    import pickle
+    one = _plain_processes(params, [({}, False)])
+    two = _plain_processes(params, [({}, False), ({}, False)])
+    return sum(r for r, _ in two) / one[0][0]
+
+
+def _malloc_rows(params) -> None:
+    """One process at a time (no contention): CPU per Monte Carlo sample without Dask's
+    MALLOC_TRIM_THRESHOLD_, with it, and with it plus relax_malloc_trim; interleaved, medians."""
+    trim = {"MALLOC_TRIM_THRESHOLD_": "65536"}
+    cases = (("glibc defaults", {}, False), ("MALLOC_TRIM_THRESHOLD_=65536", trim, False),
+             ("same, then relax_malloc_trim", trim, True))
+    got = {label: [] for label, _, _ in cases}
+    for _ in range(max(1, ROUNDS)):
+        for label, extra, relax in cases:
+            got[label].append(_plain_processes(params, [(extra, relax)])[0][1])
+    base = statistics.median(got[cases[0][0]])
+    print("  glibc trim threshold   : CPU per sample of one process running the Monte Carlo in-process "
+          f"(N = {N_SCALE}, medians of {max(1, ROUNDS)} interleaved rounds):")
+    for label, _, _ in cases:
+        v = statistics.median(got[label])
+        print(f"    {label:30s} {1e3 * v:6.2f} ms/sample  x{v / base:.3f}")
+
+
+_IDLE_CHILD = """
+import sys, time, dask, psutil
+from fltune.scale import engine
+if __name__ == "__main__":
+    cfg = engine._local_config(None) if sys.argv[1] == "fltune" else {}
+    from distributed import Client, LocalCluster
+    with dask.config.set(cfg), LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as lc, \
+            Client(lc):
+        time.sleep(2.0)
+        me = psutil.Process()
+        ws = [p for p in me.children(recursive=True) if "resource_tracker" not in " ".join(p.cmdline())]
+        cpu = lambda p: sum(p.cpu_times()[:2])
+        a = [cpu(me)] + [cpu(p) for p in ws]
+        time.sleep(float(sys.argv[2]))
+        b = [cpu(me)] + [cpu(p) for p in ws]
+        print(*(y - x for x, y in zip(a, b)))
+"""
+
+
+def _idle_rows(seconds: float = 8.0) -> None:
+    """An idle 2-worker LocalCluster's background CPU, Dask's defaults against fltune's settings."""
     import subprocess
     import sys
-    import tempfile
-    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
-    rates = []
-    with tempfile.TemporaryDirectory() as tmp:
-        pk = os.path.join(tmp, "params.pkl")
-        with open(pk, "wb") as f:
-            pickle.dump(params, f)
-        for n_proc in (1, 2):
-            go = os.path.join(tmp, f"go{n_proc}")
-            procs = [subprocess.Popen([sys.executable, "-c", _PLAIN_CHILD, pk, go, str(N_SCALE)], env=env,
-                                      stdout=subprocess.PIPE, text=True) for _ in range(n_proc)]
-            try:
-                for p in procs:
-                    assert p.stdout.readline().strip() == "ready"
-                Path(go).touch()
-                rates.append([float(p.stdout.readline()) for p in procs])
-            finally:
-                for p in procs:
-                    p.wait(timeout=120)
-    return sum(rates[1]) / rates[0][0]
+    print(f"  idle 2-worker cluster  : background CPU over {seconds:.0f} s, % of one core "
+          "(client process = scheduler + nannies; each worker)")
+    for which in ("dask", "fltune"):
+        out = subprocess.run([sys.executable, "-c", _IDLE_CHILD, which, str(seconds)], capture_output=True,
+                             text=True, timeout=120, env={**os.environ, "OPENBLAS_NUM_THREADS": "1"})
+        vals = [float(v) for v in out.stdout.split()]
+        label = "Dask's defaults" if which == "dask" else "fltune's settings"
+        print(f"    {label:18s} client {100 * vals[0] / seconds:4.1f} %, workers "
+              + ", ".join(f"{100 * v / seconds:4.1f} %" for v in vals[1:]))
 
 
 def _spin(n: int) -> float:
