@@ -16,8 +16,8 @@ The controller is the unsaturated VB-PSMC with the massless proxy (discrete-cont
 and 16-17): proxy ``theta_p' = theta_d' + v_c + (theta_d - theta_p)/H``, PID on ``e = theta_p - theta``
 (eq. 8), strain feedback ``v_c = K_s BP(s) eps`` inserted at velocity level (eq. 32).
 Its discrete counterpart is the *exact* linear form of steps 1-7 of the discrete algorithm (backward
-Euler, F = V = inf), the plant is sampled with a zero-order hold, and an optional one-sample delay can be
-put on the torque.
+Euler, F = V = inf), the plant is sampled with a zero-order hold, and an optional delay of a whole number
+of samples can be put on the torque.
 
 Signal names (python-control named signals) are shared by the continuous and discrete systems:
 ``theta_d``, ``theta_d_dot`` (continuous only), ``theta``, ``theta_dot``, ``strain``, ``v_c``, ``tau``,
@@ -200,10 +200,23 @@ def controller_dss(kp: float, ki: float, kd: float, H: float, T: float):
 _JOINT_OUTPUTS = ["strain", "theta", "theta_dot", "tip_deflection", "tip_angle", "tau"]
 
 
-def _delay(T):
+def delay_samples(delay) -> int:
+    """A torque delay given as samples (int >= 0) or as a flag (True: one sample)."""
+    d = int(delay)
+    if d < 0 or d != delay:
+        raise ValueError(f"delay must be a whole number of samples >= 0, got {delay!r}")
+    return d
+
+
+def _delay(T, d: int = 1, inputs=("tau_c",), outputs=("tau",)):
+    """A ``d``-sample shift register ``tau(k) = tau_c(k - d)`` at period ``T`` (d >= 1)."""
     import control as ct
-    return ct.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]], T, inputs=["tau_c"], outputs=["tau"],
-                 name="delay")
+    A = np.eye(d, k=1)                  # x_i(k+1) = x_{i+1}(k); x_d(k+1) = input
+    B = np.zeros((d, 1))
+    B[-1, 0] = 1.0
+    C = np.zeros((1, d))
+    C[0, 0] = 1.0
+    return ct.ss(A, B, C, [[0.0]], T, inputs=list(inputs), outputs=list(outputs), name="delay")
 
 
 @dataclass
@@ -262,9 +275,9 @@ class JointSystem:
 
 
 def joint_system(pd: PlantData, kp: float, ki: float, kd: float, H: float,
-                 T: float | None = None, delay: bool = False) -> JointSystem:
+                 T: float | None = None, delay: int | bool = 0) -> JointSystem:
     """Plant + unsaturated VB-PSMC, continuous (``T=None``) or discrete at period ``T`` (ZOH plant,
-    exact discrete controller, optional one-sample torque delay).
+    exact discrete controller, optional torque delay of whole samples).
 
     Parameters
     ----------
@@ -272,10 +285,11 @@ def joint_system(pd: PlantData, kp: float, ki: float, kd: float, H: float,
     kp, ki, kd : PID gains (N m/rad, N m/(rad s), N m s/rad), eq. 8.
     H : proxy time constant (s), eq. 7.
     T : sample period (s); None for continuous time.
-    delay : one-sample delay on the torque (discrete only).
+    delay : torque delay, samples (discrete only; True = 1).
     """
     import control as ct
 
+    delay = delay_samples(delay)
     P = plant_ss(pd)
     if T is None:
         C = controller_ss(kp, ki, kd, H)
@@ -288,7 +302,7 @@ def joint_system(pd: PlantData, kp: float, ki: float, kd: float, H: float,
     parts = [Pd, C]
     if delay:
         C = ct.ss(C.A, C.B, C.C, C.D, T, inputs=C.input_labels, outputs=["tau_c"], name="vbpsmc_d")
-        parts = [Pd, C, _delay(T)]
+        parts = [Pd, C, _delay(T, delay)]
     ins = ["theta_d", "v_c", "tau_dist"]
     sys = ct.interconnect(parts, inplist=ins, outlist=_JOINT_OUTPUTS, inputs=ins,
                           outputs=_JOINT_OUTPUTS, name="joint_d")
@@ -388,7 +402,7 @@ def strain_loop(joint: JointSystem, bp) -> StrainLoop:
 
 
 def joint_loop(pd: PlantData, kp: float, ki: float, kd: float, H: float, T: float | None = None,
-               delay: bool = False, strain_feedback=None):
+               delay: int | bool = 0, strain_feedback=None):
     """Loop transfer broken at the torque (negative-feedback convention: closed loop = ``L/(1+L)``
     structure, python-control ``stability_margins`` applies directly). ``theta_d = 0``.
 
@@ -411,9 +425,9 @@ def joint_loop(pd: PlantData, kp: float, ki: float, kd: float, H: float, T: floa
                    strain_feedback.dt, inputs=["strain"], outputs=["v_c"], name="sf")
         parts.append(sf)
     ins = ["tau"]
+    delay = delay_samples(delay)
     if delay and T is not None:
-        parts.append(ct.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]], T, inputs=["tau_in"], outputs=["tau"],
-                           name="delay"))
+        parts.append(_delay(T, delay, inputs=("tau_in",), outputs=("tau",)))
         ins = ["tau_in"]
     extra = ["theta_d"] + (["theta_d_dot"] if T is None else []) + ([] if strain_feedback is not None
                                                                     else ["v_c"])
@@ -479,12 +493,12 @@ class DiscreteLoop:
         return np.linalg.eigvals(self.A0 + gain * self.A1)
 
 
-def discrete_loop(pd: PlantData, controller: tuple, T: float, delay: bool = False,
+def discrete_loop(pd: PlantData, controller: tuple, T: float, delay: int | bool = 0,
                   bandpass: tuple | None = None) -> DiscreteLoop:
     """The state matrices of ``strain_loop(joint_system(pd, ..., T=T, delay=delay), bp)`` with numpy.
 
     The same closed loop as :func:`joint_system` (ZOH plant, exact discrete VB-PSMC, optional
-    one-sample torque delay, ``theta_d = 0``) and :class:`StrainLoop` (``v_c = K_s BP strain``), in the
+    torque delay of whole samples, ``theta_d = 0``) and :class:`StrainLoop` (``v_c = K_s BP strain``), in the
     same state order, assembled from blocks instead of python-control's ``interconnect`` (which
     linearises a nonlinear interconnection: ~5 ms per call). Only the plant blocks change from one
     model to the next; ``controller`` and ``bandpass`` are computed once per parameter set.
@@ -494,7 +508,7 @@ def discrete_loop(pd: PlantData, controller: tuple, T: float, delay: bool = Fals
     pd : PlantData
     controller : (A, B, C, D) of :func:`controller_dss` (inputs ``theta_d, theta, v_c``).
     T : sample period, s.
-    delay : one-sample delay on the torque.
+    delay : torque delay, samples (True = 1): ``tau(k) = tau_c(k - delay)``.
     bandpass : (A, B, C, D) of the digital band-pass (``strain -> bp``), or None.
 
     Returns
@@ -506,19 +520,21 @@ def discrete_loop(pd: PlantData, controller: tuple, T: float, delay: bool = Fals
     bd = Bd[:, [0]]
     Ac, Bc, Cc, Dc = (np.atleast_2d(np.asarray(x, float)) for x in controller)
     nx, nc = Ad.shape[0], Ac.shape[0]
-    nd = 1 if delay else 0
+    nd = delay_samples(delay)
     nj = nx + nc + nd
     cth = C[[0], :]                              # theta = x[0]
     bth, bv = Bc[:, [1]], Bc[:, [2]]
     dth, dv = float(Dc[0, 1]), float(Dc[0, 2])
     Aj = np.zeros((nj, nj))
     Bv = np.zeros((nj, 1))
-    if delay:                                    # tau = x_d; x_d(k+1) = tau_c(k)
+    if nd:                                       # tau = x_d1; x_di(k+1) = x_d(i+1)(k); x_dnd(k+1) = tau_c(k)
+        o, last = nx + nc, nx + nc + nd - 1
         Aj[:nx, :nx] = Ad
-        Aj[:nx, nx + nc:] = bd
-        Aj[nx + nc:, :nx] = dth * cth
-        Aj[nx + nc:, nx:nx + nc] = Cc
-        Bv[nx + nc:, 0] = dv
+        Aj[:nx, [o]] = bd
+        Aj[o:last, o + 1:] += np.eye(nd - 1)
+        Aj[last, :nx] = dth * cth
+        Aj[last, nx:nx + nc] = Cc
+        Bv[last, 0] = dv
     else:                                        # tau = tau_c
         Aj[:nx, :nx] = Ad + dth * (bd @ cth)
         Aj[:nx, nx:nx + nc] = bd @ Cc

@@ -3,7 +3,7 @@
 Reference: :func:`fltune.linear.joint_system` + :func:`fltune.linear.strain_loop` (python-control
 ``interconnect`` of the ZOH plant, the exact discrete VB-PSMC and the delay), an independent assembly
 of the same loop. Poles, spectral radius and damping ratios agree to 1e-9 on corners and Monte Carlo
-samples of the paper set, with and without the one-sample delay, without the band-pass, without the
+samples of the paper set, with no delay and with delays of 1, 2 and 3 samples, without the band-pass, without the
 integral gain, and on a loop made unstable by a strain gain fifty times the design's (both routes must
 say unstable: ``robustness.linear_stable`` can fail through the fast route).
 """
@@ -63,12 +63,12 @@ def _compare(model, params, delay):
 
 
 @pytest.mark.parametrize("i", range(len(MODELS)))
-@pytest.mark.parametrize("delay", [False, True])
+@pytest.mark.parametrize("delay", [False, True, 2, 3])
 def test_numpy_loop_equals_interconnect(i, delay):
     _compare(MODELS[i], base_params(), delay)
 
 
-@pytest.mark.parametrize("delay", [False, True])
+@pytest.mark.parametrize("delay", [False, True, 2])
 def test_poles_of_the_assembled_matrices_equal_the_strain_loop(delay):
     from fltune.linear import controller_dss, discrete_loop, joint_system, plant_data_from_model, strain_loop
     from fltune.stages.verify.linear_checks import _bandpass
@@ -122,3 +122,47 @@ def test_margins_need_the_interconnect_route():
     from fltune.stages.verify.linear_checks import loop_analysis
     with pytest.raises(ValueError, match="interconnect"):
         loop_analysis(MODELS[0], base_params(), margins=True, interconnect=False)
+
+
+@pytest.mark.parametrize("d", [1, 2, 3])
+def test_delayed_poles_are_roots_of_the_return_difference(d):
+    """Closed form: a torque delay of d samples multiplies the loop broken at the torque by z^-d, so
+    every closed-loop pole p of the d-sample loop (no band-pass) solves 1 + p^-d L0(p) = 0, with L0
+    the undelayed loop transfer tau -> -tau_c (:func:`fltune.linear.joint_loop`)."""
+    from fltune.linear import controller_dss, discrete_loop, joint_loop, plant_data_from_model
+    params = base_params()
+    v = params["vbpsmc"]
+    g = tuple(float(v[k]) for k in ("kp", "ki", "kd", "time_constant"))
+    T = 1.0 / float(params["sample_rate_hz"])
+    pd = plant_data_from_model(MODELS[0])
+    c = controller_dss(*g, T)
+    poles = discrete_loop(pd, (c.A, c.B, c.C, c.D), T, delay=d).poles()
+    undelayed = discrete_loop(pd, (c.A, c.B, c.C, c.D), T, delay=0).poles()
+    L0 = joint_loop(pd, *g, T=T, delay=0)
+    # modes the torque loop does not see (the proxy's pole 1/(1 + T/H), a slow integrator mode) stay put for any
+    # delay; every other pole moves with the delay and must solve the return-difference equation
+    moving = [p for p in poles if abs(p) > 1e-6 and np.min(np.abs(undelayed - p)) > 1e-9]
+    assert len(moving) >= len(undelayed) - 2
+    for p in moving:
+        lz = complex(np.asarray(L0(p)).reshape(-1)[0]) * p ** (-d)
+        assert abs(1.0 + lz) <= 1e-6 * (1.0 + abs(lz)), (p, lz)
+
+
+def test_a_second_sample_of_delay_can_destabilise_what_one_sample_keeps_stable():
+    """Why the robustness corners must analyse their own delay: a strain gain stable with one sample
+    of delay and unstable with two (a 1-sample analysis of the 2-sample corner would pass it)."""
+    from fltune.stages.verify.linear_checks import loop_analysis
+    params = copy.deepcopy(base_params())
+    ks0 = float(params["strain_feedback"]["gain"])
+    found = None
+    for factor in np.linspace(1.0, 50.0, 99):
+        params["strain_feedback"]["gain"] = factor * ks0
+        one = loop_analysis(MODELS[0], params, delay=1, margins=False)
+        two = loop_analysis(MODELS[0], params, delay=2, margins=False)
+        if one["stable"] and not two["stable"]:
+            found = (factor, one, two)
+            break
+    assert found is not None
+    _, one, two = found
+    assert one["delay_samples"] == 1 and two["delay_samples"] == 2
+    assert two["spectral_radius"] > 1.0 > one["spectral_radius"]

@@ -163,3 +163,29 @@ def test_marked_requirement_bad_input():
         with pytest.raises(InputError) as e:
             resolve_requirements(m.robot, m)
         assert "requirements." in str(e.value)
+
+
+def test_each_corner_is_analysed_with_its_own_torque_delay(robust_default):
+    """The linear figures of a robustness run come from the loop with that run's own delay (0, 1 or 2
+    samples here), not from a one-sample stand-in: recomputed from the perturbed model at that delay
+    and at the others, each corner's recorded first-mode damping is the one of its own delay (the
+    spectral radius is a slow mode's, which the delay leaves nearly alone)."""
+    from fltune.stages.verify.linear_checks import loop_analysis
+    from fltune.stages.verify.runner import _model_for
+    from fltune.uncertainty import scale_model_strain, strain_scale
+    params = base_params()
+    samples = {s["perturbation"]["corner"]: s for s in robust_default.scenarios["robustness"]["samples"]}
+    nominal_robot = _model_for(params, None)[0].robot
+    delays = set()
+    for corner in ("controller.delay_samples=min", "nominal", "controller.delay_samples=max"):
+        s = samples[corner]
+        d = int(s["perturbation"]["delay_samples"])
+        delays.add(d)
+        model, _ = _model_for(params, s["perturbation"])
+        model = scale_model_strain(model, strain_scale(nominal_robot, s["perturbation"]))
+        la = {k: loop_analysis(model, params, delay=k, margins=False) for k in (0, 1, 2)}
+        zeta = {k: a["first_mode_damping_ratio"] for k, a in la.items()}
+        assert s["metrics"]["linear_first_mode_damping_ratio"] == pytest.approx(zeta[d], rel=1e-12), corner
+        assert s["metrics"]["linear_spectral_radius"] == pytest.approx(la[d]["spectral_radius"], rel=1e-12)
+        assert all(abs(zeta[d] - zeta[k]) > 1e-3 * zeta[d] for k in zeta if k != d), zeta
+    assert delays == {0, 1, 2}

@@ -112,7 +112,7 @@ def _oscillatory(poles: np.ndarray, T: float):
     return wn, zeta, osc
 
 
-def loop_analysis(model, params: dict, *, delay: bool = False, n_grid: int = 3000,
+def loop_analysis(model, params: dict, *, delay: int | bool = 0, n_grid: int = 3000,
                   margins: bool = True, interconnect: bool | None = None) -> dict[str, Any]:
     """Discrete closed-loop analysis of one model (one payload) with the PARAMS gains.
 
@@ -174,7 +174,7 @@ def loop_analysis(model, params: dict, *, delay: bool = False, n_grid: int = 300
                     for a, b, u in zip(wn, zeta, upper) if u), key=lambda d: d["frequency_hz"])
     out = {
         "payload_mass_kg": float(model.robot.payload.mass_kg),
-        "delay_samples": int(bool(delay)),
+        "delay_samples": int(delay),
         "stable": bool(np.max(np.abs(p_cl)) < 1.0),
         "spectral_radius": float(np.max(np.abs(p_cl))),
         "min_damping_ratio": float(np.min(zeta)) if zeta.size else 1.0,

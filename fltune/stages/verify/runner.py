@@ -197,8 +197,9 @@ def execute_task(task: SimTask) -> dict[str, Any]:
     else:
         m = E.robustness_metrics(res, meta, task.tip_band_m)
         from .linear_checks import loop_analysis
-        la = loop_analysis(model, task.params, delay=bool(task.perturbation and
-                                                           task.perturbation.get("delay_samples")),
+        # the corner's own torque delay (0, 1 or 2 samples on the paper recipe), in the linear
+        # analysis as in the simulation
+        la = loop_analysis(model, task.params, delay=int((task.perturbation or {}).get("delay_samples", 0)),
                            margins=False)
         from .robustness import structural_damping_floor
         zs = structural_damping_floor(model.robot)
