@@ -711,6 +711,12 @@ exempt:
   reason: dimensions and masses of the bundled recipes, as the recipe files give them
   pages: [docs/robot-description.md]
   texts: ["0.9 m", "30 x", "4 mm", "25 x", "1.5 mm", "1 m", "0.5 kg", "0.2-1.0 kg", "1 kg"]
+- class: input
+  reason: >-
+    torque delays of the uncertainty (the default 0-2 samples, a bench declared 0-1, the corner's 2):
+    inputs of the robustness corners, not results
+  pages: [README.md, docs/verify.md]
+  texts: ["2 samples", "0-1 samples"]
 - class: paper
   reason: figures quoted from the paper, beside the figure fltune computes for them
   pages: "*"

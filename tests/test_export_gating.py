@@ -3,9 +3,9 @@ judged these exact bytes and passed; an unverified C header does not build witho
 FLTUNE_ALLOW_UNVERIFIED; ``fltune tune`` writes no export when verify failed.
 
 References: ``hashlib`` over the files' bytes (the chain params -> record -> export), gcc itself (the
-header builds or stops with its #error), records written by real verify runs (the passing one on
-carbon-tube-heavy's free-motion scenario, which passes today; the failing one with a 1 nm tip-error
-requirement). Hand-made records appear only where export's own checks are tested.
+header builds or stops with its #error), records written by real verify runs (the passing one: a complete verify of pinned-hub-explicit
+with the bench's torque delay declared as 0-1 samples, see ``BENCH_DELAY``; the failing one with a 1 nm
+tip-error requirement). Hand-made records appear only where export's own checks are tested.
 Budget: ~60 s (one design, two short verifies, two short tune runs, a few gcc calls).
 """
 
@@ -27,8 +27,18 @@ from fltune.stages.verify.record import BLOCK_KEYS, RECORD_FILE
 
 from test_export_fixtures import GCC, STRICT
 
-#: the bundled recipe whose designed set passes a complete verify (every scenario, full length)
+#: the bundled recipe closest to passing a complete verify (every scenario, full length)
 RECIPE = Path(fltune.__file__).parent / "recipes" / "pinned-hub-explicit.yaml"
+#: appended to RECIPE for the passing record: a bench whose torque delay is known to be 0-1 samples.
+#: With the default 0-2 samples the bundled recipe fails robustness.min_damping_ratio (and its
+#: relative form) at the 2-sample corner (test_bundled_recipe_fails_only_at_the_two_sample_corner).
+BENCH_DELAY = "\nuncertainty:\n  controller.delay_samples: {range: [0, 1]}  # [assumption] a known bench\n"
+
+
+def _bench_robot(tmp):
+    p = tmp / "pinned-hub-known-delay.yaml"
+    p.write_text(RECIPE.read_text() + BENCH_DELAY)
+    return p
 ERROR_TEXT = "this parameter set is NOT verified (FLTUNE_VERIFIED 0)"
 
 
@@ -48,12 +58,12 @@ def setup(tmp_path_factory):
     from fltune.model import build_model
     from fltune.robot import load_robot
     tmp = tmp_path_factory.mktemp("gating")
-    params = design_parameters(build_model(load_robot(RECIPE)), payload_points=2, circle=False)
+    params = design_parameters(build_model(load_robot(_bench_robot(tmp))), payload_points=2, circle=False)
     pf = tmp / "params.yaml"
     atomic_write_text(pf, dump_yaml(params))
     good, bad = tmp / "good.json", tmp / "bad.json"
     r = _cli(["verify", pf, "--monte-carlo", "0", "--record", good])
-    assert r.exit_code == 0, f"pinned-hub-explicit no longer passes a complete verify:\n{r.stderr}"
+    assert r.exit_code == 0, f"pinned-hub-explicit (delay 0-1) no longer passes a complete verify:\n{r.stderr}"
     r = _cli(["verify", pf, "--scenario", "free_motion", "--require", "tip_error_m=1e-9", "--record", bad])
     assert r.exit_code == 1, r.stderr
     return tmp, params, pf, good, bad
@@ -291,3 +301,18 @@ def test_tune_export_stage_chains_a_passing_record(setup, tmp_path):
     assert files == [] and "NO export written" in note and not (edir / "fltune_params.yaml").exists()
     assert not any(p.name.startswith(".") for p in tmp_path.iterdir())   # no staging left behind
     assert (cli / "fltune_params.yaml").is_file()   # only the set's own directory was touched
+
+
+def test_bundled_recipe_fails_only_at_the_two_sample_corner(tmp_path):
+    """README's claim: the bundled pinned-hub-explicit set fails exactly the pole-damping checks of
+    robustness, worst at the 2-sample delay corner; the same set judged with the delay declared as
+    0-1 samples passes (the fixture above)."""
+    from fltune.model import build_model
+    from fltune.robot import load_robot
+    from fltune.stages.design import design_parameters
+    from fltune.stages.verify import run_verify
+    params = design_parameters(build_model(load_robot(RECIPE)), payload_points=2, circle=False)
+    r = run_verify(params, scenarios=["robustness"], linear=False)
+    failed = {c.name: c for c in r.checks if not c.passed}
+    assert set(failed) == {"robustness.min_damping_ratio", "robustness.min_damping_ratio_relative"}
+    assert all("controller.delay_samples=max" in c.detail for c in failed.values())
