@@ -17,9 +17,10 @@ axes:                              # grid: the product of the axes (last one var
 
 modes: 3                           # flexible modes per point's model (fltune identify --modes)
 timeout_s: 1800                    # s, wall-time limit per point (--timeout wins); [assumption] a point of
-                                   # this sweep took ~80 s on a shared 2-core machine (docs/sweep.md: 12
-                                   # points in 7 min 53 s on 2 workers): 1800 s is >20x that, so only a
-                                   # hung point reaches it (it becomes a failed row; --resume reruns it)
+                                   # this sweep took ~80 s on a shared 2-core machine before the speed work
+                                   # of Dec 2026 (24 points in 3 min 24 s on 2 workers after it, ~17 s each):
+                                   # 1800 s is >20x either, so only a hung point reaches it (it becomes a
+                                   # failed row; --resume reruns it)
 
 verify:                            # fltune verify options for every point
   monte_carlo: 16                  # Monte Carlo samples in the robustness scenario (tune's default)
