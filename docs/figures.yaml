@@ -479,18 +479,26 @@ figures:
    text: "| guided batches, Dask's worker defaults |", label: "Dask's worker defaults"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
    text: "| before: batches of at most 16, Dask's worker defaults |", label: "before (batches of <= 16, Dask's defaults)"}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
-   text: "loops, x1.76 (its start-up, 1.7 s, reported apart).", label: "scaling, new cluster"}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
-   text: "run. fltune's 2-worker Monte Carlo reaches 95 % of the first.", label: "ceiling, this workload"}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
-   text: "10.75 ms of CPU per sample under it against 9.96 ms without (x1.079), and 10.00 ms (x1.004)", label: "glibc trim threshold"}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
-   text: "- the profiler, ticks and monitors: an idle 2-worker cluster's client process used 3.4 % of a core", label: "idle 2-worker cluster"}
-- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
-   text: "and each worker 2.0-2.1 % with Dask's defaults, against 1.6 % and 0.5-0.8 % with fltune's settings.", label: "idle 2-worker cluster"}
 - {page: docs/sweep.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
-   text: "Carlo in-process takes about 8 % more CPU per sample under it", label: "glibc trim threshold"}
+   text: "Carlo in-process takes 8-11 % more CPU per sample under it", label: "glibc trim threshold"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "time from the first start to the last finish). fltune's two workers reach 97 % of that. Two", label: "ceiling, this workload"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "- One core in-process spends 10.13 ms of the whole process's CPU per run, the workers' task threads", label: "task-thread CPU"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "10.27 ms. The engine's compute time alone (task preparation and the client's connection taken out)", label: "task-thread CPU"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "compiled loops, gives x1.75 (its start-up, 1.5 s, reported apart).", label: "scaling, new cluster"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "11.47 ms, 12 % more than with fltune's, and the scaling drops to x1.58. The parts", label: "warm 2-worker settings"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "11.31 ms of CPU per sample under it against 10.21 ms without (x1.108), and 10.01 ms (x0.981) once", label: "glibc trim threshold"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "- the profiler, ticks and monitors: an idle 2-worker cluster's client process used 4.6 % of a core", label: "idle 2-worker cluster"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "and each worker 3.1 % with Dask's defaults, against 1.4 % and 0.5-0.6 % with fltune's settings.", label: "idle 2-worker cluster"}
+- {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_monte_carlo.py::test_bench_monte_carlo,
+   text: "**Two workers.** `tests/benchmarks/bench_monte_carlo.py` with N = 1000 (1019 samples with the 19", label: "with the payload corners"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,
    text: "- **Stage times** (last round, as tune prints them): identify 0.3 s, design 1.5 s, design (other", label: "tune stages"}
 - {page: docs/performance.md, kind: measured, node: tests/benchmarks/bench_before_after.py::test_bench_before_after,

@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -93,15 +94,57 @@ def test_relax_malloc_trim_states():
     assert relax_malloc_trim({"MALLOC_TRIM_THRESHOLD_": str(4 * TRIM_THRESHOLD_BYTES)}) == "kept"
 
 
-def test_fltunes_local_cluster_workers_run_with_its_settings(monkeypatch):
+@pytest.mark.parametrize("inherited", [None, "65536"])
+def test_fltunes_local_cluster_workers_run_with_its_settings(monkeypatch, inherited):
+    """Without the variable in this process, the workers start without it (glibc's own thresholds);
+    with it (set by the user, or left in os.environ by a plain Dask LocalCluster started earlier in
+    this process: the nanny writes its pre-spawn variables there), the warm-up plugin raises it."""
     pytest.importorskip("distributed")
-    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)   # an earlier default cluster may leak it
+    if inherited is None:
+        monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    else:
+        monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", inherited)
     stats: dict = {}
     with engine._client("local", 2, stats) as client:
         seen = client.run(lambda: (os.environ.get("MALLOC_TRIM_THRESHOLD_"),
                                    __import__("dask").config.get("distributed.worker.profile.enabled"),
                                    __import__("dask").config.get("distributed.admin.tick.interval"),
                                    __import__("fltune.scale.engine").scale.engine._WORKER_STATE.get("malloc_trim")))
-    assert stats["n_workers"] == 2
-    assert sorted(seen.values()) == [(None, False, LOCAL_CLUSTER_CONFIG["distributed.admin.tick.interval"],
-                                      "unset")] * 2
+    assert stats["n_workers"] == 2 and stats["n_threads"] == 2
+    tick = LOCAL_CLUSTER_CONFIG["distributed.admin.tick.interval"]
+    state = "unset" if inherited is None else "raised"
+    assert sorted(seen.values()) == [(inherited, False, tick, state)] * 2
+
+
+def test_a_remote_scheduler_gets_smaller_batches():
+    """A cluster behind an address may still be growing: its batches stay at most MAX_BATCH_REMOTE."""
+    sizes = [len(b) for b in engine._batches(list(range(1057)), 2, None, engine.MAX_BATCH_REMOTE)]
+    assert max(sizes) == engine.MAX_BATCH_REMOTE < engine.MAX_BATCH and sum(sizes) == 1057
+    assert all(a >= b for a, b in zip(sizes, sizes[1:]))
+
+
+def test_worker_caches_stay_bounded_over_many_unpickled_batches():
+    """On a long-lived worker every batch arrives as a new params dict and every sample is a new
+    perturbation: the runner's per-process cache keeps a bounded number of each, and an evicted
+    entry is rebuilt equal (content keys, identity checks)."""
+    import pickle
+
+    from fltune.stages.verify import runner
+    from verify_sabotage_sets import base_params
+    runner._CACHE.clear()
+    params = base_params()
+    first = runner._base(params)
+    for _ in range(3 * runner._MAX_BASE_IDS):
+        copy_ = pickle.loads(pickle.dumps(params))       # what a worker sees per batch
+        assert runner._base(copy_)[0] is first[0]         # same content: the same model object
+    kinds = [k[0] for k in runner._CACHE]
+    assert kinds.count("base-id") <= runner._MAX_BASE_IDS and kinds.count("base") == 1
+    pert = {"payload.mass": 0.02, "link.youngs_modulus": 7.0e10}
+    m1 = runner._model_for(params, pert)[0]
+    for i in range(runner._MAX_PERTURBED + 5):
+        runner._model_for(params, {"payload.mass": 0.01 + 1e-4 * i})
+    assert [k[0] for k in runner._CACHE].count("pert") <= runner._MAX_PERTURBED
+    m2 = runner._model_for(params, pert)[0]                # evicted, rebuilt
+    same = lambda m: json.dumps(m.to_dict(), sort_keys=True, default=str)   # noqa: E731 (NaN-safe)
+    assert m2 is not m1 and same(m2) == same(m1)
+    runner._CACHE.clear()

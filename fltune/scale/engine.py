@@ -57,6 +57,13 @@ TASKS_PER_WORKER = 2
 #: Largest automatic batch: 64 Monte Carlo samples (about 0.6 s of work) keep the scheduler's and the
 #: client's few ms per task under 1 %, and bound the work a lost worker takes with it.
 MAX_BATCH = 64
+#: Largest automatic batch on a scheduler address: a remote cluster may still be growing when the work
+#: is cut (dask-jobqueue, adaptive scaling), so its batches stay small enough to spread over workers
+#: that join later.
+MAX_BATCH_REMOTE = 16
+#: What the warm-up plugin registered by :func:`map_ordered` does about glibc's trim threshold
+#: (:func:`fltune.scale.worker_env.relax_malloc_trim`); benchmarks turn it off to measure Dask's default.
+RELAX_MALLOC_TRIM = True
 
 _AMBIENT: dict[str, Any] = {"scheduler": None, "workers": None}
 
@@ -225,12 +232,14 @@ def _worker_info() -> dict:
             "malloc_trim": _WORKER_STATE.get("malloc_trim")}
 
 
-def _batches(items: list, n_workers: int, batch_size: int | None) -> list[list]:
+def _batches(items: list, n_workers: int, batch_size: int | None, cap: int | None = None) -> list[list]:
     """``(index, item)`` pairs in consecutive batches, one task each.
 
-    ``batch_size`` given: batches of that size. Automatic (None): guided self-scheduling, each batch
-    ``ceil(remaining / (TASKS_PER_WORKER * n_workers))`` items, at most :data:`MAX_BATCH`: sizes fall
-    towards the end (for 1057 samples on 2 workers: 64 x 13, then 57, 42, 32, 24, ..., 1: 30 tasks),
+    ``n_workers``: the task slots (worker threads). ``batch_size`` given: batches of that size.
+    Automatic (None): guided self-scheduling, each batch
+    ``ceil(remaining / (TASKS_PER_WORKER * n_workers))`` items, at most ``cap`` (default
+    :data:`MAX_BATCH`): sizes fall
+    towards the end (for 1057 runs on 2 workers: 64 x 13, then 57, 42, 32, 24, ..., 1: 30 tasks),
     so that the last batches are short and no worker waits long for the other at the end.
     """
     indexed = list(enumerate(items))
@@ -238,8 +247,9 @@ def _batches(items: list, n_workers: int, batch_size: int | None) -> list[list]:
         b = max(1, int(batch_size))
         return [indexed[k:k + b] for k in range(0, len(indexed), b)]
     out, k, share = [], 0, TASKS_PER_WORKER * max(1, int(n_workers))
+    cap = MAX_BATCH if cap is None else max(1, int(cap))
     while k < len(indexed):
-        b = min(MAX_BATCH, max(1, math.ceil((len(indexed) - k) / share)))
+        b = min(cap, max(1, math.ceil((len(indexed) - k) / share)))
         out.append(indexed[k:k + b])
         k += b
     return out
@@ -293,9 +303,11 @@ def _client(scheduler: str, workers: int | None, stats: dict, timeout: float | N
                                  f"({exc.__class__.__name__}: {str(exc).splitlines()[0][:120]})",
                                  field="--scheduler") from None
         try:
-            client.register_plugin(__getattr__("Warmup")(env=env), name="fltune-warmup")
-            stats["n_workers"] = len(client.scheduler_info(n_workers=-1)["workers"]) \
-                if _accepts_n_workers(client) else len(client.scheduler_info()["workers"])
+            client.register_plugin(__getattr__("Warmup")(env=env, relax_malloc_trim=RELAX_MALLOC_TRIM),
+                                   name="fltune-warmup")
+            info = client.scheduler_info(n_workers=-1) if _accepts_n_workers(client) else client.scheduler_info()
+            stats["n_workers"] = len(info["workers"])
+            stats["n_threads"] = sum(int(w.get("nthreads", 1) or 1) for w in info["workers"].values())
             stats["startup_s"] = time.perf_counter() - t0
             yield client
         finally:
@@ -342,8 +354,8 @@ def map_ordered(fn: Callable[[Any], Any], items: Iterable[Any], *, scheduler: st
         workers kept dying (``distributed.KilledWorker``) or the cluster went away; without it the
         exception propagates.
     batch_size : int, optional
-        Items per task (default: guided, falling sizes of at most ``MAX_BATCH`` items, see
-        :func:`_batches`).
+        Items per task (default: guided, falling sizes of at most ``MAX_BATCH`` items on a local
+        cluster and ``MAX_BATCH_REMOTE`` on a scheduler address, see :func:`_batches`).
     stats : dict, optional
         Filled with ``mode``, ``n_workers``, ``startup_s`` (cluster start / connection and worker
         warm-up), ``compute_s`` and ``n_tasks``; with a time limit also ``timed_out`` (item indices),
@@ -420,7 +432,8 @@ def _map_ordered(fn, items, scheduler, workers, progress, on_result, on_lost, ba
             stats["compute_s"] = time.perf_counter() - t
             return results
         from distributed import as_completed
-        batches = _batches(items, stats.get("n_workers") or int(workers or 1), batch_size)
+        slots = stats.get("n_threads") or stats.get("n_workers") or int(workers or 1)
+        batches = _batches(items, slots, batch_size, MAX_BATCH if sched == "local" else MAX_BATCH_REMOTE)
         stats["n_tasks"] = len(batches)
         t = time.perf_counter()
         futures = [client.submit(_run_batch, fn, b, pure=False) for b in batches]

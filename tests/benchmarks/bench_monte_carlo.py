@@ -223,7 +223,8 @@ def _scaling(params):
     n1k = r2.scenarios["robustness"]["n_samples"]
     st = dict(engine.LAST_STATS)
     comp = st.get("compute_s", math.nan)
-    print(f"\n{N_SCALE} samples ({n1k} runs incl. payload corners), load average {os.getloadavg()[0]:.1f}:")
+    print(f"\n{N_SCALE} samples ({n1k} with the payload corners; each corner adds a collision and a push run), "
+          f"load average {os.getloadavg()[0]:.1f}:")
     print(f"  1 core, in-process     : {w_serial:6.1f} s = {n1k / w_serial:6.1f} samples/s")
     print(f"  2 local Dask workers   : worker start-up {st.get('startup_s', float('nan')):.1f} s "
           f"(cluster + imports + warm-up, paid once), compute {comp:.1f} s = {n1k / comp:6.1f} samples/s "
@@ -237,12 +238,12 @@ def _scaling(params):
     rows = {k: [] for k, _ in settings}
     for rnd in range(max(1, ROUNDS)):       # one core, then each 2-worker setting, interleaved
         _, w1, c1 = _timed(params, N_SCALE, False)
-        k1 = engine.LAST_STATS["compute_s"]
+        k1, runs = engine.LAST_STATS["compute_s"], engine.LAST_STATS["n_tasks"]   # in-process: one per run
         for key, _ in settings:
             w2, r3, cpu = _warm_cluster(params, key)
             k2 = engine.LAST_STATS["compute_s"]
             assert r3.scenarios["robustness"]["worst"] == r2.scenarios["robustness"]["worst"]   # same physics
-            rows[key].append((w1 / w2, k1 / k2, n1k / w2, n1k / w1, cpu, c1 / n1k, engine.LAST_STATS["n_tasks"]))
+            rows[key].append((w1 / w2, k1 / k2, n1k / w2, n1k / w1, cpu, c1 / runs, engine.LAST_STATS["n_tasks"]))
     med = {k: [statistics.median(r[i] for r in v) for i in range(6)] for k, v in rows.items()}
     f = med["fltune"]
     print(f"  2 workers, warm cluster: {f[2]:6.1f} samples/s against {f[3]:6.1f} on one core (medians of "
@@ -252,18 +253,19 @@ def _scaling(params):
     print(f"  scaling, compute only  : x{f[1]:.2f} (median; rounds "
           + ", ".join(f"x{r[1]:.2f}" for r in rows["fltune"]) + "; the engine's compute time: task "
           f"preparation and the client's connection apart)")
-    print(f"  task-thread CPU        : {1e3 * f[4]:.2f} ms/sample on the workers against "
-          f"{1e3 * f[5]:.2f} ms/sample in-process (process CPU)")
-    print("  warm 2-worker settings : scaling in wall time (median, rounds), task-thread CPU, tasks")
+    print(f"  task-thread CPU        : {1e3 * f[4]:.2f} ms per run on the workers (their task threads) "
+          f"against {1e3 * f[5]:.2f} ms per run in-process (the whole process)")
+    print("  warm 2-worker settings : scaling in wall time (median, rounds), task-thread CPU per run, tasks")
     for key, label in settings:
         m = med[key]
         print(f"    {label:44s} x{m[0]:.2f} (" + ", ".join(f"x{r[0]:.2f}" for r in rows[key])
-              + f"), {1e3 * m[4]:.2f} ms/sample, {rows[key][-1][6]} tasks")
+              + f"), {1e3 * m[4]:.2f} ms/run, {rows[key][-1][6]} tasks")
     _malloc_rows(params)
     _idle_rows()
-    plain = _two_plain_processes(params)
-    print(f"  ceiling, this workload : x{plain:.2f} (two independent processes each running the same "
-          f"in-process Monte Carlo at once, against one alone)")
+    plain, rounds = _two_plain_processes(params)
+    print(f"  ceiling, this workload : x{plain:.2f} (median; rounds " + ", ".join(f"x{r:.2f}" for r in rounds)
+          + "; two independent processes each running the same in-process Monte Carlo at once, samples "
+          "over the time to the last finish, against one alone)")
     print(f"  ceiling, this machine  : x{_machine_ceiling():.2f} (two processes of pure Python arithmetic "
           f"against one, same run)")
 
@@ -308,8 +310,14 @@ def _warm_cluster(params, settings: str):
     from fltune.stages.verify import run_verify
     cfg = engine._local_config(None) if settings == "fltune" else {}
     mp = pytest.MonkeyPatch()
+    # the kept cluster is reached by its address, but stands in for fltune's own LocalCluster: its cap
+    mp.setattr(engine, "MAX_BATCH_REMOTE", engine.MAX_BATCH)
+    if settings == "fltune":      # a plain Dask cluster earlier in this process left its variable here
+        mp.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    else:                         # Dask's defaults: the plugin leaves glibc's threshold alone
+        mp.setattr(engine, "RELAX_MALLOC_TRIM", False)
     if settings == "before":
-        mp.setattr(engine, "_batches", lambda items, n_workers, size: [
+        mp.setattr(engine, "_batches", lambda items, n_workers, size, cap=None: [
             list(enumerate(items))[k:k + b] for b in [min(16, max(1, math.ceil(len(items) / (4 * n_workers))))]
             for k in range(0, len(items), b)])
     with contextlib.ExitStack() as undo, dask.config.set(cfg), LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
@@ -330,7 +338,8 @@ def _warm_cluster(params, settings: str):
 
 
 #: a child process running the in-process Monte Carlo (argv: params pickle, start-signal path, N,
-#: "relax" to call relax_malloc_trim first); prints "ready", then "<samples/s> <CPU s per sample>"
+#: "relax" to call relax_malloc_trim first); prints "ready", then "<samples/s> <CPU s per sample>
+#: <start epoch s> <end epoch s> <samples>"
 _PLAIN_CHILD = """
 import os, pickle, sys, time
 if len(sys.argv) > 4 and sys.argv[4] == "relax":
@@ -342,16 +351,16 @@ run_verify(params, scenarios=["robustness"], monte_carlo=40, linear=False)
 print("ready", flush=True)
 while not os.path.exists(sys.argv[2]):
     time.sleep(0.005)
-t, c = time.perf_counter(), time.process_time()
+t, c, t0 = time.perf_counter(), time.process_time(), time.time()
 r = run_verify(params, scenarios=["robustness"], monte_carlo=int(sys.argv[3]), linear=False)
 n = r.scenarios["robustness"]["n_samples"]
-print(n / (time.perf_counter() - t), (time.process_time() - c) / n, flush=True)
+print(n / (time.perf_counter() - t), (time.process_time() - c) / n, t0, time.time(), n, flush=True)
 """
 
 
 def _plain_processes(params, runs, n=None):
     """Child processes of :data:`_PLAIN_CHILD`, all started together: ``runs`` is a list of
-    ``(extra environment, relax)``; returns ``[(samples/s, CPU s per sample)]``."""
+    ``(extra environment, relax)``; returns ``[(samples/s, CPU s per sample, start, end, samples)]``."""
     import pickle
     import subprocess
     import sys
@@ -380,12 +389,17 @@ def _plain_processes(params, runs, n=None):
     return out
 
 
-def _two_plain_processes(params) -> float:
+def _two_plain_processes(params) -> tuple[float, list[float]]:
     """This workload's own ceiling: two independent processes run the in-process Monte Carlo at the same
-    time; their summed rate over one such process's rate alone (measured first)."""
-    one = _plain_processes(params, [({}, False)])
-    two = _plain_processes(params, [({}, False), ({}, False)])
-    return sum(r for r, _ in two) / one[0][0]
+    time. Their samples over the time from the first start to the last finish, against one process
+    alone; one and two alternated over the rounds. Returns (median, rounds)."""
+    ratios = []
+    for _ in range(max(1, ROUNDS)):
+        (_, _, a0, a1, na), = _plain_processes(params, [({}, False)])
+        two = _plain_processes(params, [({}, False), ({}, False)])
+        span = max(r[3] for r in two) - min(r[2] for r in two)
+        ratios.append((sum(r[4] for r in two) / span) / (na / (a1 - a0)))
+    return statistics.median(ratios), ratios
 
 
 def _malloc_rows(params) -> None:

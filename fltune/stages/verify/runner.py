@@ -111,9 +111,27 @@ def _base(params: dict):
         from fltune.model import Model
         from fltune.params import ControllerParams
         model = Model.from_dict(params["model"], source="<params>.model")
+        _trim_kind("base", _MAX_BASES - 1)    # a long-lived worker of many sweeps: the latest sets
         _CACHE[key] = (model, ControllerParams.from_design_dict(params))
+    # a Dask worker unpickles a new params dict per batch: keep only the latest few of them alive
+    _trim_kind("base-id", _MAX_BASE_IDS - 1)
     _CACHE[("base-id", id(params))] = (params, _CACHE[key])
     return _CACHE[key]
+
+
+#: parameter sets (model, controller params) kept by content
+_MAX_BASES = 16
+#: params dicts remembered by identity (each one is kept alive by its entry)
+_MAX_BASE_IDS = 8
+#: perturbed models kept (the corners of one run, and the samples in flight)
+_MAX_PERTURBED = 64
+
+
+def _trim_kind(kind: str, keep: int) -> None:
+    """Drop the oldest ``_CACHE`` entries of one kind beyond ``keep`` (dicts keep insertion order)."""
+    keys = [k for k in _CACHE if k[0] == kind]
+    for k in keys[:max(0, len(keys) - keep)]:
+        del _CACHE[k]
 
 
 def _model_for(params: dict, pert: dict | None):
@@ -121,13 +139,13 @@ def _model_for(params: dict, pert: dict | None):
     if pert is None:
         return model, cp
     key = ("pert", id(model), tuple(sorted((k, v) for k, v in pert.items())))
-    if key not in _CACHE:
+    hit = _CACHE.get(key)
+    if hit is None or hit[0] is not model:      # the nominal model itself, not one at the same address
         from .robustness import perturbed_robot
-        _CACHE[key] = _perturbed_model(model, perturbed_robot(model.robot, pert))
-        if len(_CACHE) > 64:  # bounded memory in long Monte Carlo runs
-            for k in [k for k in _CACHE if k[0] == "pert" and k != key][:32]:
-                del _CACHE[k]
-    return _CACHE[key], cp
+        _trim_kind("pert", _MAX_PERTURBED - 1)  # bounded memory in long Monte Carlo runs
+        hit = (model, _perturbed_model(model, perturbed_robot(model.robot, pert)))
+        _CACHE[key] = hit
+    return hit[1], cp
 
 
 def _perturbed_model(model, robot):
