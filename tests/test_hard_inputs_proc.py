@@ -88,13 +88,22 @@ def test_interrupt_exits_130_with_one_line_and_no_output(tmp_path, sig):
     assert r.returncode == 0, r.stderr
     proc = subprocess.Popen(_cmd("design", model, "-o", out), stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=_env())
-    time.sleep(2.5)     # inside the design (imports done, solving)
+    # inside the design: at the start of its certificates step (its progress lines on stderr), not
+    # after a fixed sleep, which a fast machine turns into a signal during the exit after the write
+    head = []
+    deadline = time.monotonic() + TIMEOUT_S
+    while time.monotonic() < deadline:
+        line = proc.stderr.readline()
+        head.append(line)
+        if not line or line.startswith("design: certificates"):
+            break
     proc.send_signal(sig)
     try:
         _, err = proc.communicate(timeout=TIMEOUT_S)
     except subprocess.TimeoutExpired:
         proc.kill()
         raise
+    err = "".join(head) + err
     if proc.returncode == 0:
         pytest.skip("design finished before the signal (machine too fast)")
     assert proc.returncode == 130, (proc.returncode, err)
