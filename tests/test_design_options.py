@@ -106,3 +106,24 @@ def test_worst_payload_joint_margins_match_verify_linear_analysis():
     # the design model holds the recipe's torque delay (controller.delay_samples, default 1)
     ref = loop_analysis(m, params, delay=params["design_model"]["delay_samples"] > 0)["joint_margins"]
     assert worst["pm_deg"] == pytest.approx(ref["pm_deg"], abs=0.5)
+
+
+def test_design_holds_every_sample_of_a_longer_delay():
+    """Closed form: one more sample of pure delay leaves |L| alone and lowers the phase at the
+    crossover f_c by 360 f_c T degrees, so the joint loop's phase margin (without strain feedback, the
+    recipe's own gains: nothing else moves) drops by exactly that per sample. Before, every delay >= 2
+    was designed as one sample (the margin stayed put)."""
+    from fltune.model import build_model
+    from fltune.robot import load_robot
+    from fltune.stages.design import design_parameters
+    import fltune
+    model = build_model(load_robot(Path(fltune.__file__).parent / "recipes" / "paper-al-beam.yaml"))
+    T = 1.0 / float(model.robot.controller.sample_rate_hz)
+    res = {d: design_parameters(model, delay=d, circle=False, payload_points=2) for d in (1, 2, 3)}
+    for d in (2, 3):
+        a = res[d - 1]["margins"]["joint_loop_no_strain_feedback"]
+        b = res[d]["margins"]["joint_loop_no_strain_feedback"]
+        assert res[d]["design_model"]["delay_samples"] == d
+        assert b["crossover_hz"] == pytest.approx(a["crossover_hz"], rel=1e-9)
+        assert a["pm_deg"] - b["pm_deg"] == pytest.approx(360.0 * b["crossover_hz"] * T, rel=1e-4)
+        assert not any("holds one sample" in w for w in res[d].get("warnings", []))

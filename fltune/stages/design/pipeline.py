@@ -102,10 +102,7 @@ def design(model, progress=None, **options) -> DesignResult:
     if n_modes is not None and (int(n_modes) < 1 or int(n_modes) > len(model.basis)):
         raise InputError(f"must be between 1 and {len(model.basis)} (modes in the model), got {n_modes}",
                          field="--modes")
-    delay = S.delay_samples_of(robot, opt["delay"])
-    if delay > 1:
-        warnings.append(f"controller.delay_samples = {delay}: the design model holds one sample of "
-                        f"torque delay (the joint-auto-PID screening uses all {delay})")
+    delay = S.delay_samples_of(robot, opt["delay"])   # every sample of it, in every loop design builds
     signal = robot_signal(robot)
     from fltune.stages.design.reported import reported_steps
     S = reported_steps(S, progress)   # inputs validated: from here on each step reports (progress hook)

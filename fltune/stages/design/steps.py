@@ -172,10 +172,10 @@ def _auto_on_full_loop(ps: PayloadSet, H: float, T: float, delay: int, f1_min: f
         ok = True
         for pd in ps.plants:
             # closed loop stable (the open loop has the rigid double integrator at z = 1)
-            if np.max(np.abs(joint_system(pd, a.kp, a.ki, a.kd, H, T=T, delay=delay > 0).poles())) >= 1.0:
+            if np.max(np.abs(joint_system(pd, a.kp, a.ki, a.kd, H, T=T, delay=delay).poles())) >= 1.0:
                 ok = False
                 break
-            m = margins_from_response(response(joint_loop(pd, a.kp, a.ki, a.kd, H, T=T, delay=delay > 0),
+            m = margins_from_response(response(joint_loop(pd, a.kp, a.ki, a.kd, H, T=T, delay=delay),
                                                w), w)
             if m["pm_deg"] < kw["pm_deg"] or m["gm_upper_db"] < kw["gm_db"]:
                 ok = False
@@ -210,7 +210,7 @@ def modes(ps: PayloadSet, g: JointGains, H: float, T: float, delay: int) -> Mode
     modes, discrete (design model, ZOH, the recipe's delay) and continuous."""
     from fltune.linear import joint_system
 
-    jd = [joint_system(pd, g.kp, g.ki, g.kd, H, T=T, delay=delay > 0) for pd in ps.plants]
+    jd = [joint_system(pd, g.kp, g.ki, g.kd, H, T=T, delay=delay) for pd in ps.plants]
     jc = [joint_system(pd, g.kp, g.ki, g.kd, H) for pd in ps.plants]
     first, second = [], []
     for pd, Jd in zip(ps.plants, jd):
@@ -420,14 +420,14 @@ def margins(ps: PayloadSet, g: JointGains, H: float, T: float, delay: int, bd: B
 
     sf_d = K * bd.digital
     pd0 = ps.plants[ps.i_nom]
-    Lj = joint_loop(pd0, g.kp, g.ki, g.kd, H, T=T, delay=delay > 0, strain_feedback=sf_d)
+    Lj = joint_loop(pd0, g.kp, g.ki, g.kd, H, T=T, delay=delay, strain_feedback=sf_d)
     wj = freq_grid(T, 1e-2, math.pi / T, 4000)
     Lr = response(Lj, wj)
     mj = margins_from_response(Lr, wj)
-    mj0 = margins_from_response(response(joint_loop(pd0, g.kp, g.ki, g.kd, H, T=T, delay=delay > 0), wj),
+    mj0 = margins_from_response(response(joint_loop(pd0, g.kp, g.ki, g.kd, H, T=T, delay=delay), wj),
                                 wj)
     mall = [mj if i == ps.i_nom else margins_from_response(response(
-        joint_loop(pd, g.kp, g.ki, g.kd, H, T=T, delay=delay > 0, strain_feedback=sf_d), wj), wj)
+        joint_loop(pd, g.kp, g.ki, g.kd, H, T=T, delay=delay, strain_feedback=sf_d), wj), wj)
         for i, pd in enumerate(ps.plants)]
     i_gm = int(np.argmin([m["gm_upper_db"] for m in mall]))
     i_pm = int(np.argmin([m["pm_deg"] for m in mall]))
