@@ -73,12 +73,12 @@ def loop_structure_key(prep: Prepared, mirror) -> tuple:
     """What a closed-loop sample function built from ``prep`` and ``mirror`` depends on, beside its
     inputs (:func:`fltune.sim.fast.sample_function`): the cache key of the compiled and fast loops.
 
-    Both plants' own cache keys (sub-steps, RK4 pieces, effects, integrator), the delay, the encoder
+    Both plants' own cache keys (sub-steps, RK4 pieces, effects, the integrator), the delay, the encoder
     and strain states, the vector sizes and the controller's structure. A key that left out one of
     them (the free plant's RK4 pieces, before) let a loop built for one plant run another in the same
     process, so a result depended on what the process had simulated before."""
     return (prep.plant.cache_key, prep.plant_free.cache_key, int(prep.delay), int(prep.enc_index),
-            int(prep.aa_index), prep.integrator, int(prep.pvec.size), int(prep.evec.size), mirror.structure)
+            int(prep.aa_index), int(prep.pvec.size), int(prep.evec.size), mirror.structure)
 
 
 def initial_state(pp, scenario: Scenario) -> np.ndarray:

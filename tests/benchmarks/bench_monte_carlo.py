@@ -324,9 +324,7 @@ def _warm_cluster(params, settings: str):
                                             dashboard_address=None) as lc, \
             Client(lc) as client, engine.use_scheduler(lc.scheduler_address):
         undo.callback(mp.undo)
-        client.register_plugin(engine.__getattr__("Warmup")(env={"OPENBLAS_NUM_THREADS": "1"},
-                                                            relax_malloc_trim=settings == "fltune"),
-                               name="fltune-warmup")
+        # the warm-up plugin: registered by the engine on each run (engine.RELAX_MALLOC_TRIM above)
         run_verify(params, scenarios=["robustness"], monte_carlo=40, linear=False)      # warm both workers
         client.run(_task_thread_timer)
         t = time.perf_counter()
